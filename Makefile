@@ -1,0 +1,67 @@
+# bambi_fw — build, test and run targets. `make help` lists them.
+SHELL := /bin/bash
+PY_BOOT ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+PIP := $(VENV)/bin/pip
+# Debian packages the tests need: the cross toolchain and emulator (cross-check),
+# clang + its runtime (libFuzzer, sanitizers), valgrind (instruction counts).
+APT_PACKAGES := gcc clang libclang-rt-14-dev gcc-arm-none-eabi libnewlib-arm-none-eabi \
+                qemu-system-arm valgrind
+CFLAGS_STRICT := -std=c99 -O2 -Wall -Wextra -Wdouble-promotion -Wconversion -Wfloat-conversion \
+                 -Wshadow -Wstrict-prototypes -Werror -ffp-contract=off -fno-math-errno
+
+.PHONY: help deps-apt venv install gen check-native demo test test-fast clean
+
+help:
+	@echo "make demo          main job: a short scan sequence through both profiles"
+	@echo "make test          install everything needed (apt + venv) and run the test suite"
+	@echo "make test-fast     run pytest in the existing venv"
+	@echo "make check-native  compile native/ alone, freestanding, gcc and clang, -Werror"
+	@echo "make gen           regenerate the mavgen bindings from mavlink_defs/bambi.xml"
+	@echo "make clean         remove build products"
+
+deps-apt:
+	@missing=""; for p in $(APT_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+$(VENV)/bin/activate:
+	$(PY_BOOT) -m venv $(VENV)
+	$(PIP) install -q --upgrade pip setuptools wheel
+
+venv: $(VENV)/bin/activate
+
+install: venv
+	$(PIP) install -q cffi pymavlink lxml
+	$(PIP) install -q --no-build-isolation -e ".[dev]"
+
+gen: venv
+	$(PY) bambi_fw/mavlink/_codegen.py --force
+
+check-native: gen
+	@for cc in gcc clang; do \
+	  for f in native/src/*.c; do \
+	    $$cc $(CFLAGS_STRICT) -ffreestanding -Inative/include -c $$f -o /tmp/bf_check_$$cc.o || exit 1; \
+	    undef=$$(nm -u /tmp/bf_check_$$cc.o | awk '{print $$2}' | grep -v '^bf_' | grep -v -E '^(memcpy|memset|sqrtf)$$' || true); \
+	    if [ -n "$$undef" ]; then echo "$$f ($$cc) uses external symbols: $$undef"; exit 1; fi; \
+	  done; \
+	  echo "native/ clean with $$cc (freestanding, -Werror)"; \
+	done
+
+demo: install
+	$(VENV)/bin/bambi-fw demo
+
+test-fast:
+	$(VENV)/bin/pytest -q
+
+test: deps-apt install check-native
+	$(VENV)/bin/pytest -q
+
+clean:
+	rm -rf build dist *.egg-info bambi_fw/_native*.so bambi_fw/_native.c native/generated bambi_fw/mavlink/generated

@@ -1,0 +1,5 @@
+import sys
+
+from bambi_fw.cli import main
+
+sys.exit(main())

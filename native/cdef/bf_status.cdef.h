@@ -1,0 +1,23 @@
+typedef enum {
+    BF_OK = 0,
+    BF_INFO_NO_VALID = ...,
+    BF_INFO_STALE = ...,
+    BF_INFO_NO_DATA = ...,
+    BF_INFO_SATURATED = ...,
+    BF_ERR_NULL = ...,
+    BF_ERR_OBSTACLE_INCREMENT = ...,
+    BF_ERR_OBSTACLE_RANGE = ...,
+    BF_ERR_OBSTACLE_FRAME = ...,
+    BF_ERR_OBSTACLE_ANGLE = ...,
+    BF_ERR_INGEST_YAW = ...,
+    BF_ERR_INGEST_TIME = ...,
+    BF_ERR_CONFIG_PROFILE = ...,
+    BF_ERR_CONFIG_GAIN = ...,
+    BF_ERR_CONFIG_FILTER = ...,
+    BF_ERR_CONFIG_TIMEOUT = ...,
+    BF_ERR_CONFIG_TILT = ...,
+    BF_ERR_CONFIG_THR_MAX = ...,
+    BF_ERR_CONFIG_APPROACH = ...,
+    BF_ERR_APPLY_NOT_FINITE = ...,
+    BF_ERR_THRUST_VELOCITY = ...
+} bf_status_t;

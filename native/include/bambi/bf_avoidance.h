@@ -1,0 +1,143 @@
+/* SPDX-License-Identifier: BSD-3-Clause */
+/**
+ * @file bf_avoidance.h
+ * @brief The reactive avoidance module: OBSTACLE_DISTANCE in, repulsive NED
+ *        thrust out, added to the thrust setpoint and saturated.
+ *
+ * Call order per control cycle: bf_avoidance_ingest() whenever a scan arrives
+ * (sensor rate), bf_avoidance_thrust() then bf_avoidance_apply() every cycle.
+ * All state lives in the caller-owned bf_avoidance_t; no globals, no malloc.
+ *
+ * Stale-data policy (spec profile): if no scan was ingested for more than
+ * timeout_us, the thrust fades linearly to zero over fade_us (immediately when
+ * fade_us is 0) and the report carries BF_AVOIDANCE_FLAG_STALE. The thesis2018
+ * profile holds its last thrust forever, as the original patch did.
+ */
+#ifndef BAMBI_BF_AVOIDANCE_H
+#define BAMBI_BF_AVOIDANCE_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "bambi/bf_lpf.h"
+#include "bambi/bf_obstacle.h"
+#include "bambi/bf_status.h"
+
+typedef enum {
+    BF_PROFILE_SPEC = 0,       /**< MAVLink-spec ingest, float weights, filter, timeout */
+    BF_PROFILE_THESIS2018 = 1  /**< bug-compatible replay of the 2018 PX4 patch */
+} bf_profile_t;
+
+/* Report flags: the same bits as BAMBI_CA_STATUS_FLAGS in mavlink_defs/bambi.xml. */
+#define BF_AVOIDANCE_FLAG_ACTIVE 1u
+#define BF_AVOIDANCE_FLAG_STALE 2u
+#define BF_AVOIDANCE_FLAG_SATURATED 4u
+#define BF_AVOIDANCE_FLAG_PROFILE_THESIS2018 8u
+#define BF_AVOIDANCE_FLAG_NO_DATA 16u
+#define BF_AVOIDANCE_FLAG_BEARING_VALID 32u /**< obstacle_bearing_rad holds a direction */
+
+#define BF_AVOIDANCE_THESIS2018_GAIN 0.5f   /**< hard-coded gain of the original patch */
+#define BF_AVOIDANCE_GRAVITY_M_S2 9.80665f
+#define BF_AVOIDANCE_MAX_SPEED_M_S 1000.0f  /**< larger |velocity| components are rejected */
+#define BF_AVOIDANCE_MIN_DISTANCE_M 0.01f   /**< magnitude uses max(d_filtered, this) */
+
+/** Parameters. Defaults: bf_avoidance_config_default(). */
+typedef struct {
+    int32_t profile;             /**< bf_profile_t */
+    float gain;                  /**< K: |F| = K (Dmax/d_f - 1), normalised thrust; [0, 100]; default 1 */
+    float filter_sample_rate_hz; /**< rate of ingest calls for the distance filter, Hz; default 20 */
+    float filter_cutoff_hz;      /**< Butterworth cutoff, Hz; 0 = filter off; default 0 */
+    uint32_t timeout_us;         /**< scan age after which data is stale, us; default 500000 */
+    uint32_t fade_us;            /**< stale thrust fades to 0 over this time, us; default 200000 */
+    float tilt_max_rad;          /**< tilt limit of the saturation, rad, (0, pi/2); default 45 deg */
+    float thr_max;               /**< MPC_THR_MAX, normalised, (0, 1]; default 1 */
+    float approach_gain;         /**< weight of the eq. 3.9 approach term; 0 = off (default) */
+    float hover_thrust;          /**< normalised hover thrust, converts m/s^2 to thrust; default 0.5 */
+} bf_avoidance_config_t;
+
+/** What one cycle did; mirrors the COLLISION_AVOIDANCE_STATUS message. */
+typedef struct {
+    uint64_t time_us;                /**< now_us of the last thrust/apply call */
+    float desired_thrust_ned[3];     /**< setpoint passed to the last apply, NED */
+    float lowest_distance_m;         /**< nearest valid reading of the last scan (Dmax if none), m */
+    float lowest_distance_filtered_m;/**< after the low-pass filter, m */
+    float avoidance_thrust_ne[2];    /**< repulsive thrust of the last thrust call, NE */
+    float thrust_sp_ne[2];           /**< saturated result of the last apply, NE */
+    float obstacle_bearing_rad;      /**< NED bearing of the obstacle, clockwise from north, [-pi, pi] */
+    int32_t last_status;             /**< status of the last accepted ingest (rejections change nothing) */
+    uint32_t valid_count;            /**< valid elements in the last scan */
+    uint32_t flags;                  /**< BF_AVOIDANCE_FLAG_* */
+} bf_avoidance_report_t;
+
+/** Module state. Treat as opaque; allocate it yourself (static, stack or struct member). */
+typedef struct {
+    bf_avoidance_config_t cfg;
+    bf_lpf_t lpf;
+    bf_obstacle_table_t table;
+    bf_avoidance_report_t report;
+    float tan_tilt_max;
+    float dmax_m;            /**< max_distance of the last scan, m */
+    float dir_ned[2];        /**< unit vector towards the obstacle (held), NED */
+    float magnitude;         /**< |F| before staleness fading (thesis2018: the held thrust) */
+    uint64_t last_ingest_us;
+    uint8_t have_scan;
+    uint8_t have_dir;
+} bf_avoidance_t;
+
+/** Fill *cfg_out with the defaults listed in bf_avoidance_config_t. */
+bf_status_t bf_avoidance_config_default(bf_avoidance_config_t *cfg_out);
+
+/** Validate a configuration without touching any state. @return BF_OK or BF_ERR_CONFIG_* */
+bf_status_t bf_avoidance_config_check(const bf_avoidance_config_t *cfg);
+
+/** Validate cfg, then reset *av to "no data" with that configuration (av untouched on error). */
+bf_status_t bf_avoidance_init(bf_avoidance_t *av, const bf_avoidance_config_t *cfg);
+
+/**
+ * Ingest one scan.
+ * @param yaw_rad vehicle yaw, NED (clockwise from north), rad; rotates BODY_FRD scans
+ * @param now_us  receive time, us, monotonic (the message's time_usec is not trusted)
+ * @return BF_OK, BF_INFO_NO_VALID, or an error (state untouched)
+ */
+bf_status_t bf_avoidance_ingest(bf_avoidance_t *av, const bf_obstacle_msg_t *msg, float yaw_rad,
+                                uint64_t now_us);
+
+/**
+ * Repulsive thrust for this cycle.
+ * @param vel_ned        vehicle velocity [3], m/s, NED; may be NULL (approach term then off)
+ * @param thrust_ne_out  [2] repulsive thrust, NE, normalised
+ * @return BF_OK, BF_INFO_STALE, BF_INFO_NO_DATA, or an error (nothing written)
+ */
+bf_status_t bf_avoidance_thrust(bf_avoidance_t *av, uint64_t now_us, const float *vel_ned,
+                                float thrust_ne_out[2]);
+
+/**
+ * Add the last repulsive thrust to the setpoint and saturate (listing 3.3).
+ * @param thrust_sp_ned      [3] position-controller thrust setpoint, NED, normalised
+ * @param thrust_sp_out_ned  [3] result, NED
+ * @return BF_OK, BF_INFO_SATURATED, or an error (nothing written)
+ */
+bf_status_t bf_avoidance_apply(bf_avoidance_t *av, const float thrust_sp_ned[3],
+                               float thrust_sp_out_ned[3]);
+
+/** Copy the report of the last cycle. */
+bf_status_t bf_avoidance_get_report(const bf_avoidance_t *av, bf_avoidance_report_t *report_out);
+
+/**
+ * Run n cycles of ingest -> thrust -> apply through one module state.
+ * A rejected scan leaves the state untouched and the cycle continues with the
+ * thrust and apply steps. Arrays are row-major, one row per cycle.
+ * @param vel_ned        n x 3, may be NULL
+ * @param thrust_sp_ned  n x 3 setpoints; may be NULL only together with thrust_sp_out
+ * @param thrust_ne_out  n x 2 repulsive thrust
+ * @param thrust_sp_out  n x 3 saturated setpoints; may be NULL (apply skipped)
+ * @param distance_out   n x 2 (raw, filtered nearest distance, m); may be NULL
+ * @param status_out     n x 3 int32 (ingest, thrust, apply status); may be NULL
+ * @return BF_OK or BF_ERR_NULL for a missing required array
+ */
+bf_status_t bf_avoidance_batch(bf_avoidance_t *av, size_t n, const bf_obstacle_msg_t *msgs,
+                               const float *yaw_rad, const uint64_t *now_us,
+                               const float *vel_ned, const float *thrust_sp_ned,
+                               float *thrust_ne_out, float *thrust_sp_out,
+                               float *distance_out, int32_t *status_out);
+
+#endif /* BAMBI_BF_AVOIDANCE_H */

@@ -1,0 +1,88 @@
+/* SPDX-License-Identifier: BSD-3-Clause */
+/**
+ * @file bf_obstacle.h
+ * @brief MAVLink OBSTACLE_DISTANCE (#330) as the module sees it, and the pure
+ *        scan math: element bearings, validity, weights, nearest reading.
+ *
+ * Angle convention (spec profile): element j is centred at the bearing
+ *   b_j = angle_offset_deg + j * inc_deg,  inc_deg = increment_f_deg if != 0 else increment_deg,
+ * clockwise positive seen from above, 0 = north for MAV_FRAME_GLOBAL / LOCAL_NED,
+ * 0 = body forward for MAV_FRAME_BODY_FRD. A negative increment_f runs counter-clockwise.
+ *
+ * Distances (cm): UINT16_MAX = unknown/unused; max_distance + 1 (anything above
+ * max_distance) = no obstacle; 0 = touching (valid); other readings below
+ * min_distance are ignored. Valid readings are d == 0 or min <= d <= max.
+ */
+#ifndef BAMBI_BF_OBSTACLE_H
+#define BAMBI_BF_OBSTACLE_H
+
+#include <stdint.h>
+#include "bambi/bf_status.h"
+
+#define BF_OBSTACLE_MAX_ELEMENTS 72
+#define BF_OBSTACLE_UNUSED 65535u
+#define BF_MAV_FRAME_GLOBAL 0
+#define BF_MAV_FRAME_LOCAL_NED 1
+#define BF_MAV_FRAME_BODY_FRD 12
+#define BF_OBSTACLE_MAX_INCREMENT_DEG 360.0f
+#define BF_OBSTACLE_MAX_OFFSET_DEG 1.0e6f
+
+/** One decoded OBSTACLE_DISTANCE, every field including the MAVLink 2 extensions. */
+typedef struct {
+    uint64_t time_usec;                               /**< sender timestamp, us (not used for timing) */
+    uint16_t distances_cm[BF_OBSTACLE_MAX_ELEMENTS];  /**< cm, see file comment for sentinels */
+    uint16_t min_distance_cm;                         /**< cm */
+    uint16_t max_distance_cm;                         /**< cm */
+    float increment_f_deg;                            /**< deg, overrides increment_deg when != 0 */
+    float angle_offset_deg;                           /**< deg, bearing of element 0, clockwise */
+    uint8_t sensor_type;                              /**< MAV_DISTANCE_SENSOR */
+    uint8_t increment_deg;                            /**< deg, element width, clockwise */
+    uint8_t frame;                                    /**< MAV_FRAME: 0, 1 or 12 */
+    uint8_t reserved;                                 /**< keeps the struct free of implicit padding */
+} bf_obstacle_msg_t;
+
+/** Element unit vectors in the message frame (N/E or forward/right components). */
+typedef struct {
+    float dir_x[BF_OBSTACLE_MAX_ELEMENTS]; /**< north (world frames) or forward (FRD) */
+    float dir_y[BF_OBSTACLE_MAX_ELEMENTS]; /**< east (world frames) or right (FRD) */
+    float key_increment_deg;               /**< inputs the table was built for */
+    float key_offset_deg;
+    int32_t key_profile;                   /**< -1: table empty */
+} bf_obstacle_table_t;
+
+/** Weighted summary of one scan, in the message frame. */
+typedef struct {
+    float sum_x;             /**< sum of w_j * dir_x[j] */
+    float sum_y;             /**< sum of w_j * dir_y[j] */
+    float nearest_cm;        /**< nearest valid reading (touching counted as 1 cm); max_distance if none */
+    uint32_t valid_count;    /**< number of valid elements */
+} bf_obstacle_scan_t;
+
+/**
+ * Check the message fields for the given profile (0 spec, 1 thesis2018).
+ * @return BF_OK or BF_ERR_OBSTACLE_* naming the first failed check.
+ */
+bf_status_t bf_obstacle_check(const bf_obstacle_msg_t *msg, int32_t profile);
+
+/** Increment the spec profile uses, deg (increment_f if non-zero, else increment). */
+float bf_obstacle_increment_deg(const bf_obstacle_msg_t *msg);
+
+/** (Re)build the element direction table if the increment/offset/profile changed. */
+void bf_obstacle_table_update(bf_obstacle_table_t *table, const bf_obstacle_msg_t *msg, int32_t profile);
+
+/**
+ * Spec-profile scan: w_j = max/d_j - 1 (eq. 3.12) for every valid element.
+ * Every element is visited (no early exit), so the cost is independent of data.
+ */
+void bf_obstacle_scan_spec(const bf_obstacle_msg_t *msg, const bf_obstacle_table_t *table,
+                           bf_obstacle_scan_t *scan_out);
+
+/**
+ * thesis2018 replay scan (the original PX4 patch, bugs included): stops at the
+ * first UINT16_MAX, valid iff min < d < max, integer-division weight
+ * floor(max/d) - 1, element i at i * increment counter-clockwise from body rear.
+ */
+void bf_obstacle_scan_thesis2018(const bf_obstacle_msg_t *msg, const bf_obstacle_table_t *table,
+                                 bf_obstacle_scan_t *scan_out);
+
+#endif /* BAMBI_BF_OBSTACLE_H */

@@ -1,0 +1,30 @@
+/* SPDX-License-Identifier: BSD-3-Clause */
+/**
+ * @file bf_saturate.h
+ * @brief Adding the repulsive thrust to the thrust setpoint and saturating it
+ *        (thesis listing 3.3, a copy of PX4 PositionControl's NE saturation).
+ */
+#ifndef BAMBI_BF_SATURATE_H
+#define BAMBI_BF_SATURATE_H
+
+#include "bambi/bf_status.h"
+
+/** Largest accepted |component| of a thrust setpoint (normalised thrust). */
+#define BF_SATURATE_MAX_INPUT 1000.0f
+
+/**
+ * T_NE' = T_NE + F_NE, then |T_NE'| is limited to
+ *   min(|T_z| * tan_tilt_max, sqrt(max(0, thr_max^2 - T_z^2)))
+ * keeping its direction; T_z is passed through unchanged.
+ * @param thrust_sp_ned  position-controller thrust setpoint, NED, normalised
+ * @param avoid_ne       repulsive thrust, NE, normalised
+ * @param tan_tilt_max   tan of the tilt limit
+ * @param thr_max        MPC_THR_MAX, normalised
+ * @param out_ned        result, NED (written only on BF_OK / BF_INFO_SATURATED)
+ * @return BF_OK, BF_INFO_SATURATED when clipped, BF_ERR_APPLY_NOT_FINITE (NaN/inf or
+ *         |component| > BF_SATURATE_MAX_INPUT)
+ */
+bf_status_t bf_saturate_apply(const float thrust_sp_ned[3], const float avoid_ne[2],
+                              float tan_tilt_max, float thr_max, float out_ned[3]);
+
+#endif /* BAMBI_BF_SATURATE_H */

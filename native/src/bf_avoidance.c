@@ -1,0 +1,363 @@
+/* SPDX-License-Identifier: BSD-3-Clause */
+#include "bambi/bf_avoidance.h"
+#include "bambi/bf_math.h"
+#include "bambi/bf_saturate.h"
+
+bf_status_t bf_avoidance_config_default(bf_avoidance_config_t *cfg_out)
+{
+    if (cfg_out == 0) {
+        return BF_ERR_NULL;
+    }
+    cfg_out->profile = BF_PROFILE_SPEC;
+    cfg_out->gain = 1.0f;
+    cfg_out->filter_sample_rate_hz = 20.0f;
+    cfg_out->filter_cutoff_hz = 0.0f;
+    cfg_out->timeout_us = 500000u;
+    cfg_out->fade_us = 200000u;
+    cfg_out->tilt_max_rad = 45.0f * BF_DEG_TO_RAD_F;
+    cfg_out->thr_max = 1.0f;
+    cfg_out->approach_gain = 0.0f;
+    cfg_out->hover_thrust = 0.5f;
+    return BF_OK;
+}
+
+static int bf_in_range(float x, float lo, float hi)
+{
+    return bf_math_isfinite(x) && x >= lo && x <= hi;
+}
+
+bf_status_t bf_avoidance_config_check(const bf_avoidance_config_t *cfg)
+{
+    if (cfg == 0) {
+        return BF_ERR_NULL;
+    }
+    if (cfg->profile != BF_PROFILE_SPEC && cfg->profile != BF_PROFILE_THESIS2018) {
+        return BF_ERR_CONFIG_PROFILE;
+    }
+    if (!bf_in_range(cfg->gain, 0.0f, 100.0f)) {
+        return BF_ERR_CONFIG_GAIN;
+    }
+    if (bf_lpf_check(cfg->filter_sample_rate_hz, cfg->filter_cutoff_hz) != BF_OK) {
+        return BF_ERR_CONFIG_FILTER;
+    }
+    if (cfg->timeout_us == 0u) {
+        return BF_ERR_CONFIG_TIMEOUT;
+    }
+    if (!bf_in_range(cfg->tilt_max_rad, 0.0f, 0.5f * BF_PI_F) || cfg->tilt_max_rad == 0.0f ||
+        cfg->tilt_max_rad >= 0.5f * BF_PI_F) {
+        return BF_ERR_CONFIG_TILT;
+    }
+    if (!bf_in_range(cfg->thr_max, 0.0f, 1.0f) || cfg->thr_max == 0.0f) {
+        return BF_ERR_CONFIG_THR_MAX;
+    }
+    if (!bf_in_range(cfg->approach_gain, 0.0f, 100.0f) ||
+        !bf_in_range(cfg->hover_thrust, 0.0f, 1.0f) || cfg->hover_thrust == 0.0f) {
+        return BF_ERR_CONFIG_APPROACH;
+    }
+    return BF_OK;
+}
+
+static void bf_report_reset(bf_avoidance_report_t *r, int32_t profile)
+{
+    r->time_us = 0u;
+    for (int i = 0; i < 3; ++i) {
+        r->desired_thrust_ned[i] = 0.0f;
+    }
+    r->lowest_distance_m = 0.0f;
+    r->lowest_distance_filtered_m = 0.0f;
+    r->avoidance_thrust_ne[0] = r->avoidance_thrust_ne[1] = 0.0f;
+    r->thrust_sp_ne[0] = r->thrust_sp_ne[1] = 0.0f;
+    r->obstacle_bearing_rad = 0.0f;
+    r->last_status = BF_OK;
+    r->valid_count = 0u;
+    r->flags = BF_AVOIDANCE_FLAG_NO_DATA |
+               (profile == BF_PROFILE_THESIS2018 ? BF_AVOIDANCE_FLAG_PROFILE_THESIS2018 : 0u);
+}
+
+bf_status_t bf_avoidance_init(bf_avoidance_t *av, const bf_avoidance_config_t *cfg)
+{
+    if (av == 0) {
+        return BF_ERR_NULL;
+    }
+    const bf_status_t st = bf_avoidance_config_check(cfg);
+    if (st != BF_OK) {
+        return st;
+    }
+    av->cfg = *cfg;
+    /* The 2018 patch had its filter compiled out. */
+    const float cutoff = cfg->profile == BF_PROFILE_SPEC ? cfg->filter_cutoff_hz : 0.0f;
+    (void)bf_lpf_init(&av->lpf, cfg->filter_sample_rate_hz, cutoff);
+    av->table.key_profile = -1;
+    av->table.key_increment_deg = 0.0f;
+    av->table.key_offset_deg = 0.0f;
+    float s, c;
+    bf_math_sincos_rad(cfg->tilt_max_rad, &s, &c);
+    av->tan_tilt_max = s / c;
+    av->dmax_m = 0.0f;
+    av->dir_ned[0] = av->dir_ned[1] = 0.0f;
+    av->magnitude = 0.0f;
+    av->last_ingest_us = 0u;
+    av->have_scan = 0u;
+    av->have_dir = 0u;
+    bf_report_reset(&av->report, cfg->profile);
+    return BF_OK;
+}
+
+static bf_status_t bf_ingest_check(const bf_avoidance_t *av, const bf_obstacle_msg_t *msg,
+                                   float yaw_rad, uint64_t now_us)
+{
+    if (av == 0 || msg == 0) {
+        return BF_ERR_NULL;
+    }
+    const bf_status_t st = bf_obstacle_check(msg, av->cfg.profile);
+    if (st != BF_OK) {
+        return st;
+    }
+    if (!bf_in_range(yaw_rad, -1.0e6f, 1.0e6f)) {
+        return BF_ERR_INGEST_YAW;
+    }
+    if (av->have_scan && now_us < av->last_ingest_us) {
+        return BF_ERR_INGEST_TIME;
+    }
+    return BF_OK;
+}
+
+/* Rotate a vector given in the message frame into NED. */
+static void bf_to_ned(const bf_obstacle_msg_t *msg, int32_t profile, float yaw_rad,
+                      float x, float y, float out_ned[2])
+{
+    const int body = profile == BF_PROFILE_THESIS2018 || msg->frame == BF_MAV_FRAME_BODY_FRD;
+    if (!body) {
+        out_ned[0] = x;
+        out_ned[1] = y;
+        return;
+    }
+    float s, c;
+    bf_math_sincos_rad(yaw_rad, &s, &c);
+    out_ned[0] = c * x - s * y;
+    out_ned[1] = s * x + c * y;
+}
+
+static void bf_ingest_spec(bf_avoidance_t *av, const bf_obstacle_msg_t *msg, float yaw_rad,
+                           const bf_obstacle_scan_t *scan)
+{
+    float sum_ned[2];
+    bf_to_ned(msg, BF_PROFILE_SPEC, yaw_rad, scan->sum_x, scan->sum_y, sum_ned);
+    const float norm = bf_math_sqrt(sum_ned[0] * sum_ned[0] + sum_ned[1] * sum_ned[1]);
+    if (norm > 0.0f) {
+        av->dir_ned[0] = sum_ned[0] / norm;
+        av->dir_ned[1] = sum_ned[1] / norm;
+        av->have_dir = 1u;
+    }
+    const float d_raw_m = scan->nearest_cm * 0.01f;
+    const float d_f_m = bf_lpf_apply(&av->lpf, d_raw_m);
+    av->report.lowest_distance_m = d_raw_m;
+    av->report.lowest_distance_filtered_m = d_f_m;
+    const float d_use = d_f_m > BF_AVOIDANCE_MIN_DISTANCE_M ? d_f_m : BF_AVOIDANCE_MIN_DISTANCE_M;
+    const float w = av->dmax_m / d_use - 1.0f;
+    av->magnitude = w > 0.0f ? av->cfg.gain * w : 0.0f;
+}
+
+static void bf_ingest_thesis2018(bf_avoidance_t *av, const bf_obstacle_msg_t *msg, float yaw_rad,
+                                 const bf_obstacle_scan_t *scan)
+{
+    if (scan->valid_count > 0u) {
+        /* beta_loc = pi/2 - atan2(N, E) as a unit vector: (N, E) / |(N, E)|,
+         * and atan2(0, 0) = 0 gives beta_loc = pi/2, "obstacle on the right". */
+        const float norm = bf_math_sqrt(scan->sum_x * scan->sum_x + scan->sum_y * scan->sum_y);
+        const float bx = norm > 0.0f ? scan->sum_x / norm : 0.0f;
+        const float by = norm > 0.0f ? scan->sum_y / norm : 1.0f;
+        bf_to_ned(msg, BF_PROFILE_THESIS2018, yaw_rad, bx, by, av->dir_ned);
+        av->have_dir = 1u;
+    }
+    const float d_low_cm = scan->nearest_cm;
+    av->report.lowest_distance_m = d_low_cm * 0.01f;
+    av->report.lowest_distance_filtered_m = d_low_cm * 0.01f;
+    const float w = (float)msg->max_distance_cm / d_low_cm - 1.0f;
+    av->magnitude = w > 0.0f ? BF_AVOIDANCE_THESIS2018_GAIN * w : 0.0f;
+}
+
+bf_status_t bf_avoidance_ingest(bf_avoidance_t *av, const bf_obstacle_msg_t *msg, float yaw_rad,
+                                uint64_t now_us)
+{
+    const bf_status_t st = bf_ingest_check(av, msg, yaw_rad, now_us);
+    if (st != BF_OK) {
+        return st; /* a rejected scan must not change anything, not even the report */
+    }
+    bf_obstacle_table_update(&av->table, msg, av->cfg.profile);
+    bf_obstacle_scan_t scan;
+    av->dmax_m = (float)msg->max_distance_cm * 0.01f;
+    if (av->cfg.profile == BF_PROFILE_SPEC) {
+        bf_obstacle_scan_spec(msg, &av->table, &scan);
+        bf_ingest_spec(av, msg, yaw_rad, &scan);
+    } else {
+        bf_obstacle_scan_thesis2018(msg, &av->table, &scan);
+        bf_ingest_thesis2018(av, msg, yaw_rad, &scan);
+    }
+    av->have_scan = 1u;
+    av->last_ingest_us = now_us;
+    av->report.valid_count = scan.valid_count;
+    av->report.flags &= ~BF_AVOIDANCE_FLAG_NO_DATA;
+    const bf_status_t out = scan.valid_count > 0u ? BF_OK : BF_INFO_NO_VALID;
+    av->report.last_status = out;
+    return out;
+}
+
+/* Linear fade from 1 at the timeout to 0 at timeout + fade. */
+static float bf_stale_factor(const bf_avoidance_config_t *cfg, uint64_t age_us)
+{
+    if (age_us <= cfg->timeout_us) {
+        return 1.0f;
+    }
+    const uint64_t late_us = age_us - cfg->timeout_us;
+    if (cfg->fade_us == 0u || late_us >= cfg->fade_us) {
+        return 0.0f;
+    }
+    return 1.0f - (float)late_us / (float)cfg->fade_us;
+}
+
+/* Eq. 3.9: a_req = v0^2 / (2 d), v0 = closing speed towards the obstacle,
+ * converted to normalised thrust through hover_thrust / g. */
+static float bf_approach_term(const bf_avoidance_t *av, const float *vel_ned)
+{
+    if (vel_ned == 0 || av->cfg.approach_gain == 0.0f || !av->have_dir) {
+        return 0.0f;
+    }
+    const float closing = vel_ned[0] * av->dir_ned[0] + vel_ned[1] * av->dir_ned[1];
+    if (!(closing > 0.0f)) {
+        return 0.0f;
+    }
+    const float d_f = av->report.lowest_distance_filtered_m;
+    const float d = d_f > BF_AVOIDANCE_MIN_DISTANCE_M ? d_f : BF_AVOIDANCE_MIN_DISTANCE_M;
+    const float a_req = closing * closing / (2.0f * d);
+    return av->cfg.approach_gain * a_req * av->cfg.hover_thrust / BF_AVOIDANCE_GRAVITY_M_S2;
+}
+
+static bf_status_t bf_thrust_check(const bf_avoidance_t *av, const float *vel_ned,
+                                   const float *thrust_ne_out)
+{
+    if (av == 0 || thrust_ne_out == 0) {
+        return BF_ERR_NULL;
+    }
+    if (vel_ned != 0) {
+        for (int i = 0; i < 3; ++i) {
+            if (!bf_in_range(vel_ned[i], -BF_AVOIDANCE_MAX_SPEED_M_S, BF_AVOIDANCE_MAX_SPEED_M_S)) {
+                return BF_ERR_THRUST_VELOCITY;
+            }
+        }
+    }
+    return BF_OK;
+}
+
+static void bf_set_flag(uint32_t *flags, uint32_t bit, int on)
+{
+    *flags = on ? (*flags | bit) : (*flags & ~bit);
+}
+
+bf_status_t bf_avoidance_thrust(bf_avoidance_t *av, uint64_t now_us, const float *vel_ned,
+                                float thrust_ne_out[2])
+{
+    const bf_status_t chk = bf_thrust_check(av, vel_ned, thrust_ne_out);
+    if (chk != BF_OK) {
+        return chk;
+    }
+    bf_status_t st = BF_OK;
+    float mag = 0.0f;
+    if (!av->have_scan) {
+        st = BF_INFO_NO_DATA;
+    } else if (av->cfg.profile == BF_PROFILE_THESIS2018) {
+        mag = av->magnitude; /* the original held its thrust forever */
+    } else {
+        const uint64_t age = now_us > av->last_ingest_us ? now_us - av->last_ingest_us : 0u;
+        const float fade = bf_stale_factor(&av->cfg, age);
+        st = age > av->cfg.timeout_us ? BF_INFO_STALE : BF_OK;
+        mag = (av->magnitude + bf_approach_term(av, vel_ned)) * fade;
+    }
+    const float fn = av->have_dir ? -av->dir_ned[0] * mag : 0.0f;
+    const float fe = av->have_dir ? -av->dir_ned[1] * mag : 0.0f;
+    thrust_ne_out[0] = fn;
+    thrust_ne_out[1] = fe;
+    bf_avoidance_report_t *r = &av->report;
+    r->time_us = now_us;
+    r->avoidance_thrust_ne[0] = fn;
+    r->avoidance_thrust_ne[1] = fe;
+    r->obstacle_bearing_rad = av->have_dir ? bf_math_atan2(av->dir_ned[1], av->dir_ned[0]) : 0.0f;
+    bf_set_flag(&r->flags, BF_AVOIDANCE_FLAG_BEARING_VALID, av->have_dir);
+    bf_set_flag(&r->flags, BF_AVOIDANCE_FLAG_ACTIVE, fn != 0.0f || fe != 0.0f);
+    bf_set_flag(&r->flags, BF_AVOIDANCE_FLAG_STALE, st == BF_INFO_STALE);
+    return st;
+}
+
+bf_status_t bf_avoidance_apply(bf_avoidance_t *av, const float thrust_sp_ned[3],
+                               float thrust_sp_out_ned[3])
+{
+    if (av == 0) {
+        return BF_ERR_NULL;
+    }
+    float out[3];
+    const bf_status_t st = bf_saturate_apply(thrust_sp_ned, av->report.avoidance_thrust_ne,
+                                             av->tan_tilt_max, av->cfg.thr_max, out);
+    if (st < 0) {
+        return st;
+    }
+    bf_avoidance_report_t *r = &av->report;
+    for (int i = 0; i < 3; ++i) {
+        r->desired_thrust_ned[i] = thrust_sp_ned[i];
+        thrust_sp_out_ned[i] = out[i];
+    }
+    r->thrust_sp_ne[0] = out[0];
+    r->thrust_sp_ne[1] = out[1];
+    bf_set_flag(&r->flags, BF_AVOIDANCE_FLAG_SATURATED, st == BF_INFO_SATURATED);
+    return st;
+}
+
+bf_status_t bf_avoidance_get_report(const bf_avoidance_t *av, bf_avoidance_report_t *report_out)
+{
+    if (av == 0 || report_out == 0) {
+        return BF_ERR_NULL;
+    }
+    *report_out = av->report;
+    return BF_OK;
+}
+
+static void bf_batch_cycle(bf_avoidance_t *av, size_t k, const bf_obstacle_msg_t *msgs,
+                           const float *yaw_rad, const uint64_t *now_us, const float *vel_ned,
+                           const float *thrust_sp_ned, float *thrust_ne_out, float *thrust_sp_out,
+                           float *distance_out, int32_t *status_out)
+{
+    const bf_status_t s_in = bf_avoidance_ingest(av, &msgs[k], yaw_rad[k], now_us[k]);
+    const bf_status_t s_thr = bf_avoidance_thrust(av, now_us[k], vel_ned ? &vel_ned[3u * k] : 0,
+                                                  &thrust_ne_out[2u * k]);
+    bf_status_t s_app = BF_OK;
+    if (thrust_sp_out != 0) {
+        s_app = bf_avoidance_apply(av, &thrust_sp_ned[3u * k], &thrust_sp_out[3u * k]);
+    }
+    if (distance_out != 0) {
+        distance_out[2u * k] = av->report.lowest_distance_m;
+        distance_out[2u * k + 1u] = av->report.lowest_distance_filtered_m;
+    }
+    if (status_out != 0) {
+        status_out[3u * k] = s_in;
+        status_out[3u * k + 1u] = s_thr;
+        status_out[3u * k + 2u] = s_app;
+    }
+}
+
+bf_status_t bf_avoidance_batch(bf_avoidance_t *av, size_t n, const bf_obstacle_msg_t *msgs,
+                               const float *yaw_rad, const uint64_t *now_us,
+                               const float *vel_ned, const float *thrust_sp_ned,
+                               float *thrust_ne_out, float *thrust_sp_out,
+                               float *distance_out, int32_t *status_out)
+{
+    if (av == 0 || msgs == 0 || yaw_rad == 0 || now_us == 0 || thrust_ne_out == 0) {
+        return BF_ERR_NULL;
+    }
+    if (thrust_sp_out != 0 && thrust_sp_ned == 0) {
+        return BF_ERR_NULL;
+    }
+    for (size_t k = 0; k < n; ++k) {
+        bf_batch_cycle(av, k, msgs, yaw_rad, now_us, vel_ned, thrust_sp_ned, thrust_ne_out,
+                       thrust_sp_out, distance_out, status_out);
+    }
+    return BF_OK;
+}

@@ -1,0 +1,50 @@
+"""bambi_fw build: mavgen bindings from mavlink_defs/, the C core through CFFI."""
+
+import importlib.util
+from pathlib import Path
+
+from setuptools import find_packages, setup
+
+ROOT = Path(__file__).resolve().parent
+
+
+def _codegen():
+    spec = importlib.util.spec_from_file_location("_codegen", ROOT / "bambi_fw/mavlink/_codegen.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+# Generated code is built, never committed: both dialect bindings come from bambi.xml.
+_gen = _codegen()
+_gen.generate_python()
+_gen.generate_c()
+
+setup(
+    name="bambi_fw",
+    version="0.1.0",
+    description="Reactive collision-avoidance firmware module (C, via CFFI), its MAVLink "
+    "harness, and the coverage flight around it.",
+    python_requires=">=3.10",
+    packages=find_packages(include=["bambi_fw", "bambi_fw.*"]),
+    package_data={"bambi_fw": ["py.typed", "data/*", "data/**/*"]},
+    include_package_data=True,
+    setup_requires=["cffi>=1.15"],
+    cffi_modules=["bambi_fw/_ffi_build.py:ffi"],
+    install_requires=[
+        "cffi>=1.15",
+        "numpy>=1.24",
+        "scipy>=1.10",
+        "pymavlink>=2.4.40",
+        "lxml",
+        "pyproj>=3.5",
+        "shapely>=2.0",
+        "matplotlib>=3.7",
+        "tqdm>=4.60",
+    ],
+    extras_require={
+        "dev": ["pytest>=7", "hypothesis>=6.80", "ruckig>=0.9"],
+    },
+    entry_points={"console_scripts": ["bambi-fw=bambi_fw.cli:main"]},
+    zip_safe=False,
+)

@@ -69,7 +69,7 @@ def _check_float(name: str, value: float) -> float:
     return f
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ObstacleDistance:
     """One MAVLink OBSTACLE_DISTANCE message (every field, extensions included).
 
@@ -121,6 +121,13 @@ class ObstacleDistance:
         frozen.setflags(write=False)
         object.__setattr__(self, "distances_cm", frozen)
         object.__setattr__(self, "_record", rec)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, ObstacleDistance):
+            return NotImplemented
+        return self._record.tobytes() == other._record.tobytes()
+
+    __hash__ = None  # type: ignore[assignment]
 
     @property
     def record(self) -> np.ndarray:

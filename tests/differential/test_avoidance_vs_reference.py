@@ -1,0 +1,93 @@
+"""C core vs the independent float64 numpy reference (bambi_fw.reference).
+
+Tolerance, and why: the C core works in float32 (unit roundoff u = 6e-8). Element
+directions and weights carry ~1 ulp each and a 72-term sum adds at most ~72 u of
+the summed |w|; the direction error is therefore bounded by ~72 u * cond, with
+cond = sum|w_j| / |sum w_j u_j| (large when obstacles on opposite sides cancel).
+The magnitude K (Dmax/d_f - 1) has relative sensitivity (|F| + K) * rel_err(d_f);
+the float32 IIR filter keeps rel_err(d_f) below ~1e-5. Hence
+
+    |F_c - F_ref| <= RTOL * (|F_ref| + K) * (1 + cond) + ATOL,
+
+with RTOL = 2e-5 unfiltered, 2e-4 filtered, ATOL = 1e-6. Acceptance of every
+message and every status code must agree exactly.
+"""
+
+from __future__ import annotations
+
+import zlib
+
+import numpy as np
+import pytest
+
+from bambi_fw import reference as ref
+from bambi_fw.avoidance import Avoidance, AvoidanceParams
+from bambi_fw.status import Status
+from tests.messages import random_cycle_inputs, random_messages
+
+N_MESSAGES = 100_000
+ATOL = 1e-6
+TILT = float(np.float32(np.pi / 4))  # the C config holds tilt as float32
+
+CASES = [
+    pytest.param(dict(profile="spec", gain=1.0), 2e-5, id="spec-unfiltered"),
+    pytest.param(dict(profile="spec", gain=0.7, filter_cutoff_hz=3.0, approach_gain=0.5), 2e-4,
+                 id="spec-filtered-approach"),
+    pytest.param(dict(profile="spec", gain=1.3, timeout_s=0.3, fade_s=0.0), 2e-5, id="spec-no-fade"),
+    pytest.param(dict(profile="thesis2018"), 2e-5, id="thesis2018"),
+]
+
+
+@pytest.mark.parametrize(("kw", "rtol"), CASES)
+def test_c_matches_reference(kw: dict, rtol: float) -> None:
+    rng = np.random.default_rng(zlib.crc32(repr(sorted(kw.items())).encode()))
+    msgs = random_messages(rng, N_MESSAGES)
+    yaw, t_us, sp, vel = random_cycle_inputs(rng, N_MESSAGES)
+
+    out = Avoidance(AvoidanceParams(**kw)).batch(msgs, yaw, t_us, sp, vel)
+    r = ref.run(msgs, yaw.astype(np.float64), t_us, ref.RefParams(tilt_max_rad=TILT, **kw),
+                sp.astype(np.float64), vel.astype(np.float64))
+
+    accepted_c = out.status[:, 0] >= 0
+    assert np.array_equal(accepted_c, r.scan.accepted), "acceptance differs"
+    assert accepted_c.sum() > 0.9 * N_MESSAGES
+    no_valid = out.status[:, 0] == Status.BF_INFO_NO_VALID
+    assert np.array_equal(no_valid, accepted_c & (r.scan.valid_count == 0))
+
+    gain = kw.get("gain", 0.5)
+    tol = rtol * (r.magnitude + gain) * (1.0 + r.cond) + ATOL
+    err = np.hypot(*(out.thrust_ne - r.thrust_ne).T)
+    worst = int(np.argmax(err / tol))
+    ill = int((r.cond > 1e4).sum())
+    assert ill < 0.01 * N_MESSAGES, "too few well-conditioned cycles to mean anything"
+    print(f"\n{kw}: worst thrust error {err[worst]:.3g} (|F| {r.magnitude[worst]:.4g}, "
+          f"cond {r.cond[worst]:.3g}, {err[worst] / tol[worst]:.3f} of tolerance); "
+          f"max error on well-conditioned cycles {err[r.cond < 10].max():.3g}; "
+          f"ill-conditioned (cond > 1e4) cycles: {ill}")
+    assert np.all(err <= tol), f"cycle {worst}: C {out.thrust_ne[worst]} ref {r.thrust_ne[worst]}"
+
+    # the saturated setpoint inherits the thrust tolerance (clipping is 1-Lipschitz)
+    sat_err = np.abs(out.thrust_sp_ned - r.thrust_sp_ned).max(axis=1)
+    assert np.all(sat_err <= tol + 1e-6 * (1 + np.abs(r.thrust_sp_ned).max(axis=1)))
+
+    d_tol = 1e-6 + (rtol * 10) * np.abs(r.distance_m)
+    assert np.all(np.abs(out.distance_m - r.distance_m) <= d_tol)
+
+
+def test_saturation_alone_matches_reference() -> None:
+    """The saturation alone, with no avoidance thrust: clip bounds from the equations."""
+    rng = np.random.default_rng(7)
+    n = 20_000
+    # |Tz| stays away from thr_max: sqrt(thr_max^2 - Tz^2) cancels catastrophically there
+    sp = np.column_stack([rng.normal(0, 1, n), rng.normal(0, 1, n), -rng.uniform(0, 0.85, n)])
+    from bambi_fw._native import ffi, lib
+
+    tan_t = np.tan(np.float32(0.6))
+    out = np.zeros(3, np.float32)
+    zero = np.zeros(2, np.float32)
+    expect = ref.saturate(sp, np.zeros((n, 2)), float(np.arctan(np.float64(tan_t))), 0.9)
+    for k in range(0, n, 37):
+        s = sp[k].astype(np.float32)
+        lib.bf_saturate_apply(ffi.from_buffer("float[]", s), ffi.from_buffer("float[]", zero),
+                              float(tan_t), 0.9, ffi.from_buffer("float[]", out))
+        assert np.allclose(out, expect[k], rtol=2e-6, atol=2e-7)

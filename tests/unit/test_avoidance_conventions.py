@@ -1,0 +1,254 @@
+"""Hand-computed cases: angle conventions of every frame, increment_f, angle_offset,
+sentinels, the thesis2018 mapping, and errors that name the field."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from bambi_fw._native import ffi, lib
+from bambi_fw.avoidance import (
+    MAV_FRAME_BODY_FRD,
+    MAV_FRAME_GLOBAL,
+    MAV_FRAME_LOCAL_NED,
+    UNUSED,
+    Avoidance,
+    AvoidanceParams,
+    ObstacleDistance,
+)
+from bambi_fw.errors import STATUS_ERRORS, ConfigError, InputError, InvalidMessageError
+from bambi_fw.status import Status
+
+
+def scan(readings: dict[int, int], **kw) -> ObstacleDistance:
+    d = np.full(72, UNUSED, dtype=np.int64)
+    d[:36] = kw.pop("free", 601)
+    for j, v in readings.items():
+        d[j] = v
+    kw.setdefault("min_distance_cm", 20)
+    kw.setdefault("max_distance_cm", 600)
+    return ObstacleDistance(distances_cm=d, **kw)
+
+
+def thrust_of(msg: ObstacleDistance, yaw: float = 0.0, **params) -> np.ndarray:
+    av = Avoidance(AvoidanceParams(**params))
+    av.ingest(msg, yaw, 1_000)
+    return av.thrust(1_000)
+
+
+# GIVEN one obstacle 2 m away with Dmax 6 m, WHEN K = 1, THEN |F| = 6/2 - 1 = 2, away from it.
+@pytest.mark.parametrize("frame", [MAV_FRAME_GLOBAL, MAV_FRAME_LOCAL_NED])
+def test_world_frames_are_north_aligned_and_ignore_yaw(frame: int) -> None:
+    msg = scan({1: 200}, increment_deg=90, frame=frame)  # element 1: bearing 90 = east
+    for yaw in (0.0, 1.0, -2.5):
+        assert np.allclose(thrust_of(msg, yaw), [0.0, -2.0], atol=1e-6)
+
+
+def test_body_frd_is_rotated_by_yaw() -> None:
+    msg = scan({0: 200}, increment_deg=5, frame=MAV_FRAME_BODY_FRD)  # element 0: body forward
+    assert np.allclose(thrust_of(msg, 0.0), [-2.0, 0.0], atol=1e-6)          # facing north
+    assert np.allclose(thrust_of(msg, math.pi / 2), [0.0, -2.0], atol=1e-6)   # facing east
+    assert np.allclose(thrust_of(msg, math.pi), [2.0, 0.0], atol=1e-6)        # facing south
+
+
+def test_negative_increment_f_runs_counter_clockwise() -> None:
+    msg = scan({9: 200}, increment_f_deg=-10.0, frame=MAV_FRAME_GLOBAL)  # 9 * -10 = -90: west
+    assert np.allclose(thrust_of(msg), [0.0, 2.0], atol=1e-6)
+
+
+def test_increment_f_overrides_increment() -> None:
+    msg = scan({3: 200}, increment_deg=5, increment_f_deg=30.0)  # 3 * 30 = 90, not 15
+    assert np.allclose(thrust_of(msg), [0.0, -2.0], atol=1e-6)
+
+
+def test_angle_offset_shifts_element_zero_clockwise() -> None:
+    msg = scan({0: 200}, increment_deg=5, angle_offset_deg=45.0)
+    assert np.allclose(thrust_of(msg), [-math.sqrt(2), -math.sqrt(2)], atol=1e-6)
+    body = scan({2: 300}, increment_f_deg=15.0, angle_offset_deg=-120.0, frame=MAV_FRAME_BODY_FRD)
+    # element 2: -120 + 30 = -90 body (left); yaw 90 -> NED bearing 0 (north); |F| = 1
+    assert np.allclose(thrust_of(body, math.pi / 2), [-1.0, 0.0], atol=1e-6)
+
+
+def test_weighted_mean_direction_of_two_obstacles() -> None:
+    # north at 2 m (w = 2), east at 3 m (w = 1): direction atan2(1, 2); |F| from nearest = 2
+    msg = scan({0: 200, 18: 300}, increment_deg=5)
+    f = thrust_of(msg)
+    u = np.array([2.0, 1.0]) / math.sqrt(5.0)
+    assert np.allclose(f, -2.0 * u, atol=1e-6)
+
+
+def test_sentinels_unused_out_of_range_and_touching() -> None:
+    av = Avoidance()
+    # max+1 and UINT16_MAX are not obstacles; readings below min are ignored
+    assert av.ingest(scan({0: 601, 1: UNUSED, 2: 10}, increment_deg=5), 0.0, 1) == Status.BF_INFO_NO_VALID
+    assert np.array_equal(av.thrust(1), [0.0, 0.0])
+    # 0 = touching is valid and counts as the closest resolvable distance (1 cm)
+    assert av.ingest(scan({4: 0}, increment_deg=90), 0.0, 2) == Status.BF_OK
+    r = av.report
+    assert r.valid_count == 1 and r.lowest_distance_m == pytest.approx(0.01)
+    # reading exactly at max is valid with weight 0: no push
+    assert av.ingest(scan({0: 600}, increment_deg=5), 0.0, 3) == Status.BF_OK
+    assert np.allclose(av.thrust(3), 0.0)
+
+
+def test_gain_scales_the_magnitude() -> None:
+    msg = scan({0: 150}, increment_deg=5)  # 600/150 - 1 = 3
+    assert np.allclose(thrust_of(msg, gain=0.5), [-1.5, 0.0], atol=1e-6)
+
+
+def test_thesis2018_element_zero_is_body_rear_and_counter_clockwise() -> None:
+    rear = scan({0: 100}, increment_deg=9, min_distance_cm=40, free=0)  # Gazebo no-hit = 0
+    # |F| = 0.5 (600/100 - 1) = 2.5, pushed forward (north at yaw 0)
+    assert np.allclose(thrust_of(rear, profile="thesis2018"), [2.5, 0.0], atol=1e-5)
+    right = scan({10: 100}, increment_deg=9, min_distance_cm=40, free=0)  # 90 deg CCW of rear
+    assert np.allclose(thrust_of(right, profile="thesis2018"), [0.0, -2.5], atol=1e-5)
+    # the patch ignores increment_f / angle_offset / frame
+    same = scan({10: 100}, increment_deg=9, min_distance_cm=40, free=0, increment_f_deg=33.0,
+                angle_offset_deg=70.0, frame=MAV_FRAME_BODY_FRD)
+    assert np.allclose(thrust_of(same, profile="thesis2018"), [0.0, -2.5], atol=1e-5)
+
+
+def test_thesis2018_stops_at_first_unused_and_holds_forever() -> None:
+    d = scan({0: 100}, increment_deg=9, min_distance_cm=40, free=0)
+    arr = d.distances_cm.copy()
+    arr[0] = UNUSED  # everything after the first 65535 is ignored
+    arr[5] = 100
+    cut = ObstacleDistance(distances_cm=arr, increment_deg=9, min_distance_cm=40, max_distance_cm=600)
+    av = Avoidance(AvoidanceParams(profile="thesis2018"))
+    assert av.ingest(cut, 0.0, 0) == Status.BF_INFO_NO_VALID
+    av.ingest(d, 0.0, 10)
+    assert np.allclose(av.thrust(10 + 3_600_000_000), [2.5, 0.0], atol=1e-5)  # an hour later
+
+
+def test_filter_starts_at_first_sample_and_matches_scipy_butterworth() -> None:
+    fs, fc = 20.0, 2.0
+    seq = [300, 300, 150, 150, 150, 150, 500, 500, 250, 250]
+    av = Avoidance(AvoidanceParams(filter_sample_rate_hz=fs, filter_cutoff_hz=fc))
+    got = []
+    for k, d in enumerate(seq):
+        av.ingest(scan({0: d}, increment_deg=5), 0.0, 50_000 * k)
+        got.append(av.report.lowest_distance_filtered_m)
+    b, a = signal.butter(2, fc, fs=fs)
+    x = np.array(seq) / 100.0
+    expect, _ = signal.lfilter(b, a, x, zi=signal.lfilter_zi(b, a) * x[0])
+    assert got[0] == pytest.approx(3.0, rel=1e-6)  # not ramping up from 0
+    assert np.allclose(got, expect, rtol=1e-5)
+
+
+def test_stale_thrust_fades_linearly() -> None:
+    av = Avoidance(AvoidanceParams(timeout_s=0.5, fade_s=0.2))
+    av.ingest(scan({0: 200}, increment_deg=5), 0.0, 0)
+    assert np.allclose(av.thrust(500_000), [-2.0, 0.0], atol=1e-6)
+    assert np.allclose(av.thrust(600_000), [-1.0, 0.0], atol=1e-6)  # half way through the fade
+    assert av.report.stale
+    assert np.array_equal(av.thrust(700_000), [0.0, 0.0])
+
+
+BAD_MESSAGES = [
+    (dict(increment_deg=0, increment_f_deg=0.0), "increment"),
+    (dict(increment_f_deg=400.0), "increment_f"),
+    (dict(min_distance_cm=700, max_distance_cm=600), "min_distance"),
+    (dict(max_distance_cm=0, min_distance_cm=0), "max_distance"),
+    (dict(frame=7), "frame"),
+    (dict(angle_offset_deg=2e6), "angle_offset"),
+]
+
+
+@pytest.mark.parametrize(("fields", "named"), BAD_MESSAGES)
+def test_bad_message_names_the_field_and_leaves_state_unchanged(fields: dict, named: str) -> None:
+    av = Avoidance(AvoidanceParams(filter_cutoff_hz=3.0))
+    av.ingest(scan({0: 250}, increment_deg=5), 0.3, 1000)
+    av.thrust(1000)
+    before = av.state_bytes()
+    kw = dict(increment_deg=5, **fields) if "increment_deg" not in fields else fields
+    with pytest.raises(InvalidMessageError, match=named):
+        av.ingest(scan({0: 100}, **kw), 0.3, 2000)
+    assert av.state_bytes() == before
+
+
+def test_python_side_rejections_name_the_field() -> None:
+    with pytest.raises(InvalidMessageError, match="distances_cm"):
+        ObstacleDistance(distances_cm=np.zeros(71, dtype=np.uint16))
+    with pytest.raises(InvalidMessageError, match="increment_f_deg"):
+        scan({}, increment_f_deg=float("nan"))
+    av = Avoidance()
+    msg = scan({0: 200}, increment_deg=5)
+    for yaw in (float("nan"), float("inf")):
+        with pytest.raises(InputError, match="yaw_rad"):
+            av.ingest(msg, yaw, 1)
+    av.ingest(msg, 0.0, 100)
+    before = av.state_bytes()
+    with pytest.raises(InputError, match="now_us"):
+        av.ingest(msg, 0.0, 50)  # time going backwards
+    with pytest.raises(InputError, match="thrust_sp_ned"):
+        av.apply([0.0, float("nan"), -0.5])
+    with pytest.raises(InputError, match="thrust_sp_ned"):
+        av.apply([0.0, -0.5])
+    with pytest.raises(InputError, match="vel_ned"):
+        av.thrust(100, [0.0, float("inf"), 0.0])
+    assert av.state_bytes() == before
+
+
+@pytest.mark.parametrize(("params", "named"), [
+    (dict(filter_sample_rate_hz=20.0, filter_cutoff_hz=10.0), "filter"),
+    (dict(filter_sample_rate_hz=0.0), "filter"),
+    (dict(filter_cutoff_hz=-1.0), "filter"),
+    (dict(gain=-0.1), "gain"),
+    (dict(tilt_max_rad=0.0), "tilt_max_rad"),
+    (dict(tilt_max_rad=2.0), "tilt_max_rad"),
+    (dict(thr_max=1.5), "thr_max"),
+    (dict(hover_thrust=0.0), "hover_thrust"),
+    (dict(timeout_s=0.0), "timeout_s"),
+    (dict(profile="px4"), "profile"),
+    (dict(gain=float("nan")), "gain"),
+])
+def test_bad_parameters_name_the_field(params: dict, named: str) -> None:
+    with pytest.raises(ConfigError, match=named):
+        AvoidanceParams(**params)
+
+
+def test_every_c_status_has_exactly_one_python_meaning() -> None:
+    c_codes = ffi.typeof("bf_status_t").relements
+    assert set(c_codes) == {s.name for s in Status}
+    errors = {v for v in c_codes.values() if v < 0}
+    assert errors == set(STATUS_ERRORS)
+
+
+def test_every_status_code_can_be_produced() -> None:
+    seen = set()
+    av = Avoidance()
+    good = scan({0: 200}, increment_deg=5)
+    out2 = ffi.new("float[2]")
+    out3 = ffi.new("float[3]")
+    state = av._state
+    seen.add(lib.bf_avoidance_thrust(state, 0, ffi.NULL, out2))
+    seen.add(int(av.ingest(good, 0.0, 10)))
+    seen.add(int(av.ingest(scan({}, increment_deg=5), 0.0, 20)))
+    seen.add(lib.bf_avoidance_thrust(state, 10_000_000, ffi.NULL, out2))
+    av.ingest(good, 0.0, 10_000_001)
+    lib.bf_avoidance_thrust(state, 10_000_001, ffi.NULL, out2)
+    seen.add(lib.bf_avoidance_apply(state, ffi.new("float[3]", [0, 0, -0.5]), out3))
+    seen.add(lib.bf_avoidance_apply(state, ffi.new("float[3]", [0, 0, -0.5 - 1e-9]), out3))
+    seen.add(lib.bf_avoidance_ingest(ffi.NULL, ffi.NULL, 0.0, 0))
+    for fields, _ in BAD_MESSAGES:
+        kw = dict(increment_deg=5, **fields) if "increment_deg" not in fields else fields
+        rec = scan({0: 100}, **kw).record
+        seen.add(lib.bf_avoidance_ingest(state, ffi.cast("bf_obstacle_msg_t *", ffi.from_buffer(rec)),
+                                         0.0, 10_000_002))
+    rec = good.record
+    ptr = ffi.cast("bf_obstacle_msg_t *", ffi.from_buffer(rec))
+    seen.add(lib.bf_avoidance_ingest(state, ptr, float("nan"), 10_000_003))
+    seen.add(lib.bf_avoidance_ingest(state, ptr, 0.0, 5))
+    seen.add(lib.bf_avoidance_thrust(state, 1, ffi.new("float[3]", [0, 1e9, 0]), out2))
+    seen.add(lib.bf_avoidance_apply(state, ffi.new("float[3]", [0, float("inf"), 0]), out3))
+    cfg = ffi.new("bf_avoidance_config_t *")
+    for field, value in [("profile", 9), ("gain", -1.0), ("filter_cutoff_hz", 50.0),
+                         ("timeout_us", 0), ("tilt_max_rad", 3.0), ("thr_max", 2.0),
+                         ("approach_gain", -1.0)]:
+        lib.bf_avoidance_config_default(cfg)
+        setattr(cfg, field, value)
+        seen.add(lib.bf_avoidance_config_check(cfg))
+    assert seen >= set(int(s) for s in Status), sorted(set(int(s) for s in Status) - seen)

@@ -1,0 +1,85 @@
+"""``bambi-fw trajectory``: coverage path (GeoJSON) -> setpoint trajectory (CSV) and a PNG plot."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from bambi_fw.coverage import CoverageInputError, CoveragePath
+from bambi_fw.trajectory import Trajectory, generate_feasible, generate_thesis, write_csv
+
+NAME = "trajectory"
+HELP = "turn a coverage path into 50 Hz setpoints (thesis or feasible generator), CSV + plot"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("path", metavar="PATH", type=Path, help="path GeoJSON written by 'bambi-fw plan'")
+    parser.add_argument("--generator", choices=("thesis", "feasible"), default="feasible")
+    parser.add_argument("--speed", type=float, default=4.0, help="speed (thesis) / v_max (feasible) [m/s] (4)")
+    parser.add_argument("--acc", type=float, default=3.0, help="a_max, feasible only [m/s^2] (3)")
+    parser.add_argument("--jerk", type=float, default=4.0, help="j_max, feasible only [m/s^3] (4)")
+    parser.add_argument("--drag", type=float, default=0.0, help="linear drag for the acc feed-forward [1/s] (0)")
+    parser.add_argument("--stop-angle", type=float, default=120.0, help="corners >= this stop, feasible [deg]")
+    parser.add_argument("--rate", type=float, default=50.0, help="setpoint rate [Hz] (50)")
+    parser.add_argument("--quirks", action="store_true", help="thesis only: replay the 2018 code's quirks")
+    parser.add_argument("--out", type=Path, default=Path("traj.csv"), help="output CSV, original layout (traj.csv)")
+    parser.add_argument("--png", type=Path, default=None, help="plot file (default: OUT with .png)")
+    parser.add_argument("--no-plot", action="store_true", help="skip the PNG plot")
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        try:
+            data = json.loads(args.path.read_text(encoding="utf-8"))
+        except (OSError, json.JSONDecodeError) as exc:
+            raise CoverageInputError(f"cannot read path file {args.path}: {exc}") from exc
+        path = CoveragePath.from_geojson(data)
+        if args.quirks and args.generator != "thesis":
+            raise CoverageInputError("--quirks applies to --generator thesis only; drop --quirks")
+        traj: Trajectory
+        limits = None
+        if args.generator == "thesis":
+            traj = generate_thesis(path.waypoints_ned, args.speed, args.rate, quirks=args.quirks)
+        else:
+            traj = generate_feasible(
+                path.waypoints_ned, args.speed, args.acc, args.jerk, args.rate,
+                drag_coeff_per_s=args.drag, stop_angle_deg=args.stop_angle,
+            )
+            limits = (args.speed, args.acc, args.jerk)
+    except ValueError as exc:
+        print(f"bambi-fw trajectory: error: {exc}", file=sys.stderr)
+        return 2
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    write_csv(traj, args.out)
+    info: dict[str, object] = dict(traj.summary())
+    info["out"] = str(args.out)
+    info["origin"] = list(path.origin.origin)
+    if not args.no_plot:
+        from bambi_fw.trajectory.plot import plot_trajectory
+
+        png = args.png or args.out.with_suffix(".png")
+        info["png"] = str(plot_trajectory(traj, png, limits=limits))
+    if args.json:
+        print(json.dumps(info, indent=2))
+    else:
+        print(
+            f"{traj.generator}: {len(traj)} setpoints, {traj.duration_s:.1f} s, max |v| "
+            f"{traj.max_speed_m_s:.2f} m/s, |a| {traj.max_acc_m_s2:.2f} m/s^2, "
+            f"|j| {traj.max_jerk_m_s3:.1f} m/s^3 -> {args.out}"
+        )
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run this command alone: ``python -m bambi_fw.cli.trajectory PATH ...``."""
+    from bambi_fw.cli import main as cli_main
+
+    return cli_main([NAME, *(sys.argv[1:] if argv is None else argv)])
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,1 @@
+"""Package data: the sample field boundary (GeoJSON and KML)."""

@@ -11,11 +11,13 @@ APT_PACKAGES := gcc clang libclang-rt-14-dev gcc-arm-none-eabi libnewlib-arm-non
 CFLAGS_STRICT := -std=c99 -O2 -Wall -Wextra -Wdouble-promotion -Wconversion -Wfloat-conversion \
                  -Wshadow -Wstrict-prototypes -Werror -ffp-contract=off -fno-math-errno
 
-.PHONY: help deps-apt venv install gen check-native demo test test-fast clean
+.PHONY: help deps-apt venv install gen check-native demo test test-fast clean cross-check bench
 
 help:
 	@echo "make demo          main job: a short scan sequence through both profiles"
 	@echo "make test          install everything needed (apt + venv) and run the test suite"
+	@echo "make cross-check   module on emulated Cortex-M4F/M7 vs host, 100k vectors (build/cross/summary.json)"
+	@echo "make bench         latency benchmarks: table on stdout, build/bench/bench.{json,png} (QUICK=1: ~30 s)"
 	@echo "make test-fast     run pytest in the existing venv"
 	@echo "make check-native  compile native/ alone, freestanding, gcc and clang, -Werror"
 	@echo "make gen           regenerate the mavgen bindings from mavlink_defs/bambi.xml"
@@ -47,7 +49,7 @@ gen: venv
 check-native: gen
 	@for cc in gcc clang; do \
 	  for f in native/src/*.c; do \
-	    $$cc $(CFLAGS_STRICT) -ffreestanding -Inative/include -c $$f -o /tmp/bf_check_$$cc.o || exit 1; \
+	    $$cc $(CFLAGS_STRICT) -ffreestanding -Inative/include -isystem native/generated -c $$f -o /tmp/bf_check_$$cc.o || exit 1; \
 	    undef=$$(nm -u /tmp/bf_check_$$cc.o | awk '{print $$2}' | grep -v '^bf_' | grep -v -E '^(memcpy|memset|sqrtf)$$' || true); \
 	    if [ -n "$$undef" ]; then echo "$$f ($$cc) uses external symbols: $$undef"; exit 1; fi; \
 	  done; \
@@ -56,6 +58,14 @@ check-native: gen
 
 demo: install
 	$(VENV)/bin/bambi-fw demo
+	$(VENV)/bin/bambi-fw sim --scenario tracking --out out/sim/tracking
+	$(VENV)/bin/bambi-fw sim --scenario avoidance --out out/sim/avoidance
+
+cross-check: deps-apt install
+	$(VENV)/bin/bambi-fw cross-check --target all --vectors 100000
+
+bench: install
+	$(VENV)/bin/bambi-fw bench --json build/bench/bench.json $(if $(QUICK),--quick)
 
 test-fast:
 	$(VENV)/bin/pytest -q

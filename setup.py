@@ -30,7 +30,7 @@ setup(
     package_data={"bambi_fw": ["py.typed", "data/*", "data/**/*"]},
     include_package_data=True,
     setup_requires=["cffi>=1.15"],
-    cffi_modules=["bambi_fw/_ffi_build.py:ffi"],
+    cffi_modules=["bambi_fw/_ffi_build.py:ffi", "bambi_fw/sim/_simcore_build.py:ffi"],
     install_requires=[
         "cffi>=1.15",
         "numpy>=1.24",

@@ -228,6 +228,11 @@ static float bf_approach_term(const bf_avoidance_t *av, const float *vel_ned)
         return 0.0f;
     }
     const float d_f = av->report.lowest_distance_filtered_m;
+    /* Nothing inside the sensor range: nothing to brake for (the held direction may
+     * belong to a return that has long gone). */
+    if (!(d_f < av->dmax_m)) {
+        return 0.0f;
+    }
     const float d = d_f > BF_AVOIDANCE_MIN_DISTANCE_M ? d_f : BF_AVOIDANCE_MIN_DISTANCE_M;
     const float a_req = closing * closing / (2.0f * d);
     return av->cfg.approach_gain * a_req * av->cfg.hover_thrust / BF_AVOIDANCE_GRAVITY_M_S2;

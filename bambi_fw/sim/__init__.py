@@ -1,0 +1,55 @@
+"""A PX4-like multicopter simulation with the avoidance module in the loop.
+
+Packages by concept: params (vehicle, FCU, lidar, environment), world (boxes, cylinders,
+lattice members), setpoints (OFFBOARD semantics), simulator (stepping API and the
+whole-mission :func:`simulate`), metrics, reference (readable float64 model for tests),
+scenarios (tracking, avoidance, tower; reports).
+
+Frames: NED world vectors (ground at down = 0), FRD body vectors, yaw clockwise from north.
+"""
+
+from bambi_fw.sim.errors import SimConfigError, SimStateError
+from bambi_fw.sim.params import (
+    EnvironmentParams,
+    FcuParams,
+    LidarConvention,
+    LidarParams,
+    SimParams,
+    VehicleParams,
+)
+from bambi_fw.sim.setpoints import (
+    MASK_POSITION,
+    MASK_POSITION_VELOCITY,
+    MASK_POSITION_VELOCITY_ACCELERATION,
+    Setpoint,
+    SetpointTrack,
+)
+from bambi_fw.sim.simulator import (
+    LOG_COLUMNS,
+    ExitStatus,
+    SimResult,
+    Simulator,
+    VehicleState,
+    avoidance_params_for,
+    simulate,
+)
+from bambi_fw.sim.world import (
+    Box,
+    Cylinder,
+    Member,
+    World,
+    enu_pose_to_ned,
+    house_world,
+    lattice_tower,
+    tower_world,
+    tree_rows_world,
+)
+
+__all__ = [
+    "Box", "Cylinder", "EnvironmentParams", "ExitStatus", "FcuParams", "LOG_COLUMNS",
+    "LidarConvention", "LidarParams", "MASK_POSITION", "MASK_POSITION_VELOCITY",
+    "MASK_POSITION_VELOCITY_ACCELERATION", "Member", "Setpoint", "SetpointTrack", "SimConfigError",
+    "SimParams", "SimResult", "SimStateError", "Simulator", "VehicleParams", "VehicleState", "World",
+    "avoidance_params_for", "enu_pose_to_ned", "house_world", "lattice_tower", "simulate",
+    "tower_world", "tree_rows_world",
+]

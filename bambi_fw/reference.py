@@ -241,7 +241,7 @@ def run(msgs: np.ndarray, yaw_rad: npt.ArrayLike, now_us: npt.ArrayLike, params:
             v = np.asarray(vel_ned, dtype=np.float64)
             closing = np.maximum((v[:, :2] * unit).sum(1), 0.0)
             a_req = closing**2 / (2.0 * np.maximum(d_f, MIN_DISTANCE_M))
-            in_range = d_f < dmax  # no obstacle within the sensor range: nothing to brake for
+            in_range = d_raw < dmax  # nothing within range in the last scan: nothing to brake for
             mag = mag + np.where(in_range, params.approach_gain * a_req * params.hover_thrust / G, 0.0)
         age_s = np.maximum(t_us - t_us[li], 0.0) * 1e-6
         late = age_s - params.timeout_s

@@ -47,7 +47,9 @@ static void encode_original(const bf_sim_lidar_t *l, const double *range_m, cons
         }
         m->distances_cm[i] = (uint16_t)((double)(float)r * 1e2); /* float32 LaserScan range */
     }
-    m->increment_deg = (uint8_t)(fabs((double)l->step_frd_rad) * RAD2DEG);
+    /* Converting a double above 255 straight to uint8_t is undefined; wrap modulo 256
+     * through a 32-bit integer, as the float -> int -> uint8 path did on x86. */
+    m->increment_deg = (uint8_t)((uint32_t)(fabs((double)l->step_frd_rad) * RAD2DEG) & 0xFFu);
     /* same float32 * double product as the ranges, so "no hit" equals max_distance */
     m->min_distance_cm = (uint16_t)((double)l->range_min_m * 1e2);
     m->max_distance_cm = (uint16_t)((double)l->range_max_m * 1e2);

@@ -2,6 +2,15 @@
 #include "bambi/bf_obstacle.h"
 #include "bambi/bf_math.h"
 
+/* The per-element helper must be inlined at -Os too, or the 4-lane loop turns into
+ * 72 calls. */
+#if defined(__GNUC__)
+#define BF_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define BF_ALWAYS_INLINE static inline
+#endif
+
+_Static_assert(BF_OBSTACLE_MAX_ELEMENTS % 4 == 0, "the spec scan runs four lanes");
 _Static_assert(sizeof(bf_obstacle_msg_t) == 8 + 2 * BF_OBSTACLE_MAX_ELEMENTS + 4 + 8 + 4,
                "bf_obstacle_msg_t must have no implicit padding (numpy dtype mirrors it)");
 
@@ -82,31 +91,78 @@ void bf_obstacle_table_update(bf_obstacle_table_t *table, const bf_obstacle_msg_
     table->key_offset_deg = off;
 }
 
+/* Valid readings are d == 0 (touching) or lo <= d <= hi, tested as one unsigned
+ * compare (d - lo) <= span. hi excludes UINT16_MAX (unused) even when
+ * max_distance is 65535; an empty range gets lo = UINT32_MAX, which no d matches. */
+typedef struct {
+    uint32_t lo;
+    uint32_t span;
+    uint32_t dmax;
+    float dmax_f;
+} bf_scan_range_t;
+
+static bf_scan_range_t bf_scan_range(const bf_obstacle_msg_t *msg)
+{
+    const uint32_t dmax = msg->max_distance_cm;
+    const uint32_t hi = dmax < BF_OBSTACLE_UNUSED ? dmax : BF_OBSTACLE_UNUSED - 1u;
+    const uint32_t lo = msg->min_distance_cm;
+    bf_scan_range_t r;
+    r.lo = lo <= hi ? lo : 0xFFFFFFFFu;
+    r.span = lo <= hi ? hi - lo : 0u;
+    r.dmax = dmax;
+    r.dmax_f = (float)dmax;
+    return r;
+}
+
+/* One element. An invalid reading is replaced by max_distance, whose weight
+ * Dmax/Dmax - 1 is exactly 0 and which is the nearest-distance fallback anyway,
+ * so no branch and no select on floats is needed. A touching reading (0) counts
+ * as the closest resolvable distance, 1 cm. Returns the (replaced) reading. */
+BF_ALWAYS_INLINE uint32_t bf_scan_element(uint32_t d, const bf_scan_range_t *r, float dir_x,
+                                       float dir_y, float *sx, float *sy, uint32_t *count)
+{
+    const uint32_t touching = (uint32_t)(d == 0u);
+    const uint32_t valid = (uint32_t)(d - r->lo <= r->span) | touching;
+    const uint32_t keep = 0u - valid; /* all ones for a valid reading */
+    const uint32_t d_sel = ((d | touching) & keep) | (r->dmax & ~keep);
+    const float w = r->dmax_f / (float)d_sel - 1.0f;
+    *sx += w * dir_x;
+    *sy += w * dir_y;
+    *count += valid;
+    return d_sel;
+}
+
+BF_ALWAYS_INLINE uint32_t bf_min_u32(uint32_t a, uint32_t b)
+{
+    return a < b ? a : b;
+}
+
+/* The sums run in four lanes (element j into lane j mod 4), combined as
+ * (l0 + l1) + (l2 + l3). With one accumulator the 72 dependent float additions
+ * are the critical path; four lanes cut it by four on a superscalar core and
+ * cost nothing on a Cortex-M (plain scalar registers). The order is fixed by
+ * the source, so every target still rounds identically. */
 void bf_obstacle_scan_spec(const bf_obstacle_msg_t *msg, const bf_obstacle_table_t *table,
                            bf_obstacle_scan_t *scan_out)
 {
-    const uint32_t dmin = msg->min_distance_cm;
-    const uint32_t dmax = msg->max_distance_cm;
-    const float dmax_f = (float)dmax;
-    float sx = 0.0f, sy = 0.0f, nearest = dmax_f;
-    uint32_t count = 0u;
-    for (int j = 0; j < BF_OBSTACLE_MAX_ELEMENTS; ++j) {
-        const uint32_t d = msg->distances_cm[j];
-        /* d <= dmax also rejects UINT16_MAX because dmax < 65535 is not
-         * guaranteed: test the sentinel explicitly. */
-        const uint32_t valid = (uint32_t)(d != BF_OBSTACLE_UNUSED) & (uint32_t)(d <= dmax) &
-                               ((uint32_t)(d >= dmin) | (uint32_t)(d == 0u));
-        /* A touching reading (0) counts as the closest resolvable distance. */
-        const float d_eff = d == 0u ? 1.0f : (float)d;
-        const float w = valid ? dmax_f / d_eff - 1.0f : 0.0f;
-        sx += w * table->dir_x[j];
-        sy += w * table->dir_y[j];
-        nearest = (valid && d_eff < nearest) ? d_eff : nearest;
-        count += valid;
+    const bf_scan_range_t r = bf_scan_range(msg);
+    const uint16_t *d = msg->distances_cm;
+    const float *cx = table->dir_x;
+    const float *cy = table->dir_y;
+    float x0 = 0.0f, x1 = 0.0f, x2 = 0.0f, x3 = 0.0f;
+    float y0 = 0.0f, y1 = 0.0f, y2 = 0.0f, y3 = 0.0f;
+    uint32_t n0 = r.dmax, n1 = r.dmax, count = 0u;
+    for (int j = 0; j < BF_OBSTACLE_MAX_ELEMENTS; j += 4) {
+        const uint32_t c0 = bf_scan_element(d[j], &r, cx[j], cy[j], &x0, &y0, &count);
+        const uint32_t c1 = bf_scan_element(d[j + 1], &r, cx[j + 1], cy[j + 1], &x1, &y1, &count);
+        const uint32_t c2 = bf_scan_element(d[j + 2], &r, cx[j + 2], cy[j + 2], &x2, &y2, &count);
+        const uint32_t c3 = bf_scan_element(d[j + 3], &r, cx[j + 3], cy[j + 3], &x3, &y3, &count);
+        n0 = bf_min_u32(n0, bf_min_u32(c0, c1));
+        n1 = bf_min_u32(n1, bf_min_u32(c2, c3));
     }
-    scan_out->sum_x = sx;
-    scan_out->sum_y = sy;
-    scan_out->nearest_cm = nearest;
+    scan_out->sum_x = (x0 + x1) + (x2 + x3);
+    scan_out->sum_y = (y0 + y1) + (y2 + y3);
+    scan_out->nearest_cm = (float)bf_min_u32(n0, n1);
     scan_out->valid_count = count;
 }
 

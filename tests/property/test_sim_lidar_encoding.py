@@ -46,7 +46,8 @@ def test_encoding_invariants(scan) -> None:
         assert (d[:n][blind] == mx).all()
         assert msg.frame == 0 and msg.increment_f_deg == 0.0
         # mavros truncated the float32 LaserScan increment (deg) into a uint8
-        inc = int(abs(float(np.float32(lid.step_frd_rad))) * 57.29577951308232)
+        # (wrapping modulo 256 for the > 255 deg steps a single-ray layout allows)
+        inc = int(abs(float(np.float32(lid.step_frd_rad))) * 57.29577951308232) % 256
         assert msg.increment_deg == inc
         status = lib.bf_obstacle_check(msg, lib.BF_PROFILE_THESIS2018)
         if inc == 0:

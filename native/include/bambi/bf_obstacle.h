@@ -72,7 +72,9 @@ void bf_obstacle_table_update(bf_obstacle_table_t *table, const bf_obstacle_msg_
 
 /**
  * Spec-profile scan: w_j = max/d_j - 1 (eq. 3.12) for every valid element.
- * Every element is visited (no early exit), so the cost is independent of data.
+ * Every element is visited (no early exit, no data-dependent branch). The sums run in
+ * four lanes (element j into lane j mod 4) combined as (l0 + l1) + (l2 + l3); that
+ * order is part of the definition, so every target rounds identically.
  */
 void bf_obstacle_scan_spec(const bf_obstacle_msg_t *msg, const bf_obstacle_table_t *table,
                            bf_obstacle_scan_t *scan_out);

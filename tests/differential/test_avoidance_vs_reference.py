@@ -59,10 +59,13 @@ def test_c_matches_reference(kw: dict, rtol: float) -> None:
     err = np.hypot(*(out.thrust_ne - r.thrust_ne).T)
     worst = int(np.argmax(err / tol))
     ill = int((r.cond > 1e4).sum())
+    f_ref = np.hypot(*r.thrust_ne.T)
+    well = (r.cond < 10) & (f_ref > 0.01)
+    rel_max = float((err[well] / f_ref[well]).max())
     assert ill < 0.01 * N_MESSAGES, "too few well-conditioned cycles to mean anything"
     print(f"\n{kw}: worst thrust error {err[worst]:.3g} (|F| {r.magnitude[worst]:.4g}, "
           f"cond {r.cond[worst]:.3g}, {err[worst] / tol[worst]:.3f} of tolerance); "
-          f"max error on well-conditioned cycles {err[r.cond < 10].max():.3g}; "
+          f"max relative error where |F| > 0.01 and cond < 10: {rel_max:.3g}; "
           f"ill-conditioned (cond > 1e4) cycles: {ill}")
     assert np.all(err <= tol), f"cycle {worst}: C {out.thrust_ne[worst]} ref {r.thrust_ne[worst]}"
 

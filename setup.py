@@ -41,9 +41,12 @@ setup(
         "shapely>=2.0",
         "matplotlib>=3.7",
         "tqdm>=4.60",
+        "dask[distributed]>=2024.1",
     ],
     extras_require={
-        "dev": ["pytest>=7", "hypothesis>=6.80", "ruckig>=0.9"],
+        "dev": ["pytest>=7", "hypothesis>=6.80", "ruckig>=0.9", "mavsdk==4.1.0", "pyulog>=1.0"],
+        # real MAVLink clients and the log reader for the SITL (tests, Flight Review)
+        "mavlink": ["mavsdk==4.1.0", "pyulog>=1.0"],
     },
     entry_points={"console_scripts": ["bambi-fw=bambi_fw.cli:main"]},
     zip_safe=False,

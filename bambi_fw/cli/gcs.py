@@ -1,0 +1,49 @@
+"""``bambi-fw gcs``: a scripted ground station that starts the mission and watches it to the landing."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+NAME = "gcs"
+HELP = "Send MAV_CMD_BAMBI_START_STOP_MISSION (2720) to the companion and watch the mission (pymavlink)."
+
+
+def add_trigger_arguments(parser: argparse.ArgumentParser) -> None:
+    from bambi_fw.gcs import TriggerParams
+
+    d = TriggerParams()
+    parser.add_argument("--takeoff-alt", type=float, default=d.takeoff_alt_m, help="take-off/return altitude, m above home")
+    parser.add_argument("--ortho", default=f"{d.ortho_lat_deg},{d.ortho_lon_deg},{d.ortho_alt_amsl_m}",
+                        help="orthophoto point LAT,LON,ALT_AMSL")
+    parser.add_argument("--scan-alt", type=float, default=d.scan_alt_m, help="scanning altitude, m AGL")
+    parser.add_argument("--footprint", type=float, default=d.footprint_min_m,
+                        help="smallest footprint dimension, m (0 = the camera's own)")
+
+
+def trigger_from_args(args: argparse.Namespace) -> object:
+    from bambi_fw.gcs import TriggerParams
+
+    lat, lon, alt = (float(x) for x in args.ortho.split(","))
+    return TriggerParams(args.takeoff_alt, lat, lon, alt, args.scan_alt, args.footprint)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--connect", required=True, help="pymavlink URL, e.g. udpout:127.0.0.1:14540")
+    add_trigger_arguments(parser)
+    parser.add_argument("--timeout", type=float, default=600.0, help="give up after this wall time, s")
+    parser.add_argument("--abort-at", default=None, help="send the stop trigger when the companion enters this state")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+def run(args: argparse.Namespace) -> int:
+    from bambi_fw.gcs import run_ground_station
+
+    res = run_ground_station(args.connect, trigger_from_args(args), timeout_s=args.timeout,  # type: ignore[arg-type]
+                             abort_at_state=args.abort_at, progress=not args.json)
+    if args.json:
+        print(json.dumps(res.as_dict(), default=str))
+    else:
+        print(f"mission {'completed' if res.completed else 'NOT completed'}; landed and disarmed: "
+              f"{res.landed_disarmed}; tracking {res.tracking()}")
+    return 0 if (res.completed or args.abort_at) and res.landed_disarmed else 1

@@ -1,0 +1,55 @@
+"""Worlds for the MAVLink mission, composed from the simulator's primitives.
+
+``field-house``: the thesis's house_1 (same boxes as ``house_world``) moved sideways from its
+Gazebo pose so that its nearest wall is ``clearance_m`` from the return leg of the sample-field
+mission (last lane end -> home, planned as the companion plans it: camera at 10 m AGL, arc
+turns, origin at the SITL home). In the Gazebo pose the house sits on that leg (3 m from the
+line), where a purely reactive module cannot get past it; beside it, the lidar sees the walls
+and the module pushes the vehicle away while it passes at the return altitude.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+from shapely.geometry import LineString, Polygon
+
+from bambi_fw.sim import Box, World, house_world
+
+DEFAULT_HOME = (46.452895, 11.490920, 1445.0)
+
+
+@functools.lru_cache(maxsize=4)
+def field_house_world(clearance_m: float = 3.0) -> World:
+    """house_1 beside the sample-field mission's return leg, nearest wall ``clearance_m`` away (m)."""
+    from bambi_fw.coverage import Camera, load_sample_field, plan_coverage
+    from bambi_fw.geo import LocalTangentPlane
+
+    path = plan_coverage(load_sample_field(), Camera(altitude_agl_m=10.0),
+                         origin=LocalTangentPlane(*DEFAULT_HOME), turn="arc")
+    last = np.asarray(path.waypoints_ned[-2, :2], float)
+    leg = LineString([(last[1], last[0]), (0.0, 0.0)])  # (east, north)
+    base = house_world()
+    walls = base.boxes[0]
+    u = last / np.linalg.norm(last)
+    n = np.array([-u[1], u[0]])  # NED (north, east) normal to the leg
+    centre = np.asarray(walls.center_ned_m[:2])
+    if float(np.dot(centre, n)) < 0:
+        n = -n
+
+    def gap(shift: float) -> float:
+        fp = np.asarray(walls.footprint_ne()) + n * shift
+        return float(leg.distance(Polygon(fp[:, ::-1])))
+
+    lo, hi = 0.0, 40.0
+    for _ in range(60):  # bisection on the sideways shift
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if gap(mid) < clearance_m else (lo, mid)
+    shift = hi
+    boxes = tuple(Box((b.center_ned_m[0] + n[0] * shift, b.center_ned_m[1] + n[1] * shift, b.center_ned_m[2]),
+                      b.half_extent_m, b.yaw_rad, b.name) for b in base.boxes)
+    notes = dict(base.notes)
+    notes.update({"shift_ned_m": (float(n[0] * shift), float(n[1] * shift)), "clearance_to_leg_m": clearance_m,
+                  "return_leg_ned_m": ((float(last[0]), float(last[1])), (0.0, 0.0))})
+    return World(boxes=boxes, ground=True, name="field-house", notes=notes)

@@ -11,13 +11,17 @@ APT_PACKAGES := gcc clang libclang-rt-14-dev gcc-arm-none-eabi libnewlib-arm-non
 CFLAGS_STRICT := -std=c99 -O2 -Wall -Wextra -Wdouble-promotion -Wconversion -Wfloat-conversion \
                  -Wshadow -Wstrict-prototypes -Werror -ffp-contract=off -fno-math-errno
 
-.PHONY: help deps-apt venv install gen check-native demo test test-fast clean cross-check bench
+.PHONY: help deps-apt venv install gen check-native demo test test-fast clean cross-check bench \
+        fuzz fuzz-smoke campaign
 
 help:
 	@echo "make demo          main job: a short scan sequence through both profiles"
 	@echo "make test          install everything needed (apt + venv) and run the test suite"
 	@echo "make cross-check   module on emulated Cortex-M4F/M7 vs host, 100k vectors (build/cross/summary.json)"
 	@echo "make bench         latency benchmarks: table on stdout, build/bench/bench.{json,png} (QUICK=1: ~30 s)"
+	@echo "make fuzz          libFuzzer campaign over the C MAVLink path, ASan+UBSan (FUZZ_SECONDS=600)"
+	@echo "make fuzz-smoke    CI smoke: planted-bug self-test, then 60 s campaign + differential"
+	@echo "make campaign      10,000 encounters per profile on a 2-worker Dask LocalCluster (build/campaign/)"
 	@echo "make test-fast     run pytest in the existing venv"
 	@echo "make check-native  compile native/ alone, freestanding, gcc and clang, -Werror"
 	@echo "make gen           regenerate the mavgen bindings from mavlink_defs/bambi.xml"
@@ -67,10 +71,27 @@ cross-check: deps-apt install
 bench: install
 	$(VENV)/bin/bambi-fw bench --json build/bench/bench.json $(if $(QUICK),--quick)
 
+# encounter campaign: resumes if build/campaign/encounter exists (CAMPAIGN_N, CAMPAIGN_SEED)
+CAMPAIGN_N ?= 10000
+CAMPAIGN_SEED ?= 2026
+campaign: install
+	$(VENV)/bin/bambi-fw campaign --scenario encounter --n $(CAMPAIGN_N) --seed $(CAMPAIGN_SEED) \
+	  --scaling 400 --out build/campaign/encounter
+
+FUZZ_SECONDS ?= 600
+fuzz: deps-apt install
+	$(VENV)/bin/bambi-fw fuzz --seconds $(FUZZ_SECONDS) --differential 20000 --source-coverage
+
+# CI smoke (part of `make test`): the pipeline must catch a planted bug, then a 60 s
+# campaign (>= 100,000 executions here) and 2,000 differential streams must find nothing.
+fuzz-smoke: deps-apt install
+	$(VENV)/bin/bambi-fw fuzz --self-test --seconds 30 --artifacts build/fuzz/smoke
+	$(VENV)/bin/bambi-fw fuzz --seconds 60 --differential 2000 --artifacts build/fuzz/smoke
+
 test-fast:
 	$(VENV)/bin/pytest -q
 
-test: deps-apt install check-native
+test: deps-apt install check-native fuzz-smoke
 	$(VENV)/bin/pytest -q
 
 clean:

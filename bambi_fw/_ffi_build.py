@@ -13,7 +13,9 @@ ROOT = Path(__file__).resolve().parent.parent
 NATIVE = ROOT / "native"
 
 # Order matters: bf_status first (others use bf_status_t).
-CDEF_ORDER = ["bf_status", "bf_math", "bf_lpf", "bf_obstacle", "bf_saturate", "bf_avoidance"]
+CDEF_ORDER = [
+    "bf_status", "bf_math", "bf_lpf", "bf_obstacle", "bf_saturate", "bf_avoidance", "bf_frame",
+]
 
 CFLAGS = [
     "-std=c99",

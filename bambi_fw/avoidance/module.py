@@ -175,6 +175,12 @@ class Avoidance:
             flags=int(r.flags),
         )
 
+    @property
+    def c_state(self) -> Any:
+        """The ``bf_avoidance_t *`` this object owns, for other C entry points of the
+        module (e.g. the MAVLink frame path). It stays valid while this object lives."""
+        return self._state
+
     def state_bytes(self) -> bytes:
         """Raw copy of the C state (for tests that a rejected input changes nothing)."""
         return bytes(ffi.buffer(self._state))

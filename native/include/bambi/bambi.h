@@ -9,5 +9,6 @@
 #include "bambi/bf_obstacle.h"
 #include "bambi/bf_saturate.h"
 #include "bambi/bf_avoidance.h"
+#include "bambi/bf_frame.h"
 
 #endif /* BAMBI_BAMBI_H */

@@ -1,0 +1,126 @@
+"""A small campaign on a 2-worker loopback LocalCluster: interrupt, resume, replay."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+pytest.importorskip("distributed")
+
+from bambi_fw.campaign import shards  # noqa: E402
+from bambi_fw.campaign.driver import run_campaign  # noqa: E402
+from bambi_fw.campaign.encounter import DETERMINISTIC_FIELDS  # noqa: E402
+from bambi_fw.cli import campaign as cli  # noqa: E402
+
+N = 25  # encounters per profile: 50 runs
+SEED = 99
+
+
+def _key(r: dict[str, Any]) -> tuple[str, int]:
+    return (r["profile"], r["index"])
+
+
+def _strip(recs: list[dict[str, Any]]) -> dict[tuple[str, int], dict[str, Any]]:
+    return {_key(r): {k: v for k, v in r.items() if k not in ("wall_time_s", "build")}
+            for r in recs}
+
+
+@pytest.fixture(scope="module")
+def campaigns(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    full = tmp_path_factory.mktemp("full")
+    part = tmp_path_factory.mktemp("part")
+    s_full = run_campaign(full, N, SEED, n_workers=2, chunk=5, shard_size=10, progress=False)
+    s_cut = run_campaign(part, N, SEED, n_workers=2, chunk=5, shard_size=10, progress=False,
+                         stop_after=20)
+    after_cut = shards.read_records(part)
+    s_resume = run_campaign(part, N, SEED, n_workers=2, chunk=5, shard_size=10, progress=False)
+    return {"full": full, "part": part, "s_full": s_full, "s_cut": s_cut, "s_resume": s_resume,
+            "after_cut": after_cut}
+
+
+def test_uninterrupted_campaign_covers_every_index_once(campaigns: dict[str, Any]) -> None:
+    s = campaigns["s_full"]
+    recs = shards.read_records(campaigns["full"])
+    assert s.workers == 2 and s.ran == 2 * N and not s.interrupted
+    assert sorted(_key(r) for r in recs) == sorted((p, i) for p in ("spec", "thesis2018")
+                                                    for i in range(N))
+
+
+def test_resume_after_interrupt_gives_the_same_set_without_redoing(campaigns: dict[str, Any]) -> None:
+    cut = campaigns["s_cut"]
+    after_cut = campaigns["after_cut"]
+    resumed = campaigns["s_resume"]
+    assert cut.interrupted
+    k = len(after_cut)
+    assert 20 <= k < 2 * N
+    # nothing finished before the interrupt is flown again, and nothing is missing afterwards
+    assert resumed.already_done == k and resumed.ran == 2 * N - k
+    part = shards.read_records(campaigns["part"])
+    full = shards.read_records(campaigns["full"])
+    assert len(part) == 2 * N
+    assert _strip(part) == _strip(full)
+    # the records written before the interrupt are untouched by the resume
+    assert all(_strip(part)[_key(r)] == _strip([r])[_key(r)] for r in after_cut)
+    # a further call has nothing left to do
+    again = run_campaign(campaigns["part"], N, SEED, progress=False)
+    assert again.ran == 0 and again.total_records == 2 * N
+
+
+def test_records_agree_with_the_simulator_exit(campaigns: dict[str, Any]) -> None:
+    for r in shards.read_records(campaigns["full"]):
+        if r["collision"]:
+            assert r["exit_status"] == "COLLISION" and r["min_gap_m"] <= 1e-9
+            assert not r["mission_continues"]
+        else:
+            assert r["min_gap_m"] > 0.0
+        assert r["time_inside_1m_s"] >= 0.0 and r["peak_tilt_deg"] >= 0.0
+
+
+def test_replay_of_an_index_gives_the_identical_record(campaigns: dict[str, Any],
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    d = str(campaigns["full"])
+    stored = {_key(r): r for r in shards.read_records(campaigns["full"])}
+    assert cli.main(["--replay", d, "7", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for p, run in out["runs"].items():
+        assert run["stored_record_identical"] is True
+        for f in DETERMINISTIC_FIELDS:
+            assert run["record"][f] == stored[(p, 7)][f]
+        assert (Path(d) / run["plots"][0]).stat().st_size > 1000
+
+
+def test_report_and_cli_errors(campaigns: dict[str, Any]) -> None:
+    from bambi_fw.campaign.report import build_report
+
+    d = Path(campaigns["full"])
+    s = build_report(d)
+    text = (d / "report.md").read_text()
+    for p in ("spec", "thesis2018"):
+        assert s["profiles"][p]["runs"] == N
+        lo, hi = s["profiles"][p]["clopper_pearson_95"]
+        assert lo <= s["profiles"][p]["rate"] <= hi
+    assert "map_speed_width.png" in text and (d / "map_speed_width.png").exists()
+    assert cli.main(["--n", "5"]) == 2  # no --out
+    assert cli.main(["--replay", str(d.parent / "nope"), "1"]) == 2
+    assert cli.main(["--out", str(d), "--n", "5", "--seed", "1", "--no-report"]) == 2  # other seed
+
+
+def test_external_scheduler_gives_the_same_records(campaigns: dict[str, Any],
+                                                   tmp_path: Path) -> None:
+    """--scheduler: the same campaign on a cluster the user started (here a loopback one)."""
+    from distributed import LocalCluster
+
+    cluster = LocalCluster(  # type: ignore[no-untyped-call]
+        n_workers=1, threads_per_worker=1, host="127.0.0.1", scheduler_port=0,
+        dashboard_address=None, silence_logs=40,
+        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
+    with cluster:
+        s = run_campaign(tmp_path, 4, SEED, scheduler=cluster.scheduler_address, chunk=2,
+                         progress=False)
+    assert s.ran == 8 and s.workers == 1
+    full = _strip(shards.read_records(campaigns["full"]))
+    ext = _strip(shards.read_records(tmp_path))
+    assert ext == {k: v for k, v in full.items() if k[1] < 4}

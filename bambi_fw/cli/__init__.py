@@ -20,15 +20,29 @@ from types import ModuleType
 from typing import Sequence
 
 
-def _commands() -> list[ModuleType]:
+def _commands() -> tuple[list[ModuleType], dict[str, BaseException]]:
     mods = []
+    broken: dict[str, BaseException] = {}
     for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
         if info.name.startswith("_"):
             continue
-        mod = importlib.import_module(f"{__name__}.{info.name}")
+        try:
+            mod = importlib.import_module(f"{__name__}.{info.name}")
+        except Exception as exc:  # one broken command must not take the others down
+            broken[info.name.replace("_", "-")] = exc
+            continue
         if hasattr(mod, "NAME") and hasattr(mod, "run"):
             mods.append(mod)
-    return mods
+    return mods, broken
+
+
+def _unavailable(name: str, exc: BaseException):  # type: ignore[no-untyped-def]
+    def run(args: argparse.Namespace) -> int:
+        print(f"bambi-fw {name}: unavailable in this installation: {exc!r}; "
+              "reinstall the package (make install)", file=sys.stderr)
+        return 2
+
+    return run
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -38,10 +52,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for mod in _commands():
+    mods, broken = _commands()
+    for mod in mods:
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
-        mod.add_arguments(p)
+        try:
+            mod.add_arguments(p)
+        except Exception as exc:
+            broken[mod.NAME] = exc
+            continue
         p.set_defaults(_run=mod.run)
+    for name, exc in broken.items():
+        p = sub.choices.get(name) or sub.add_parser(name, help="(unavailable)")
+        p.set_defaults(_run=_unavailable(name, exc))
     return parser
 
 

@@ -289,7 +289,6 @@ bf_status_t bf_avoidance_thrust(bf_avoidance_t *av, uint64_t now_us, const float
     r->time_us = now_us;
     r->avoidance_thrust_ne[0] = fn;
     r->avoidance_thrust_ne[1] = fe;
-    r->obstacle_bearing_rad = av->have_dir ? bf_math_atan2(av->dir_ned[1], av->dir_ned[0]) : 0.0f;
     bf_set_flag(&r->flags, BF_AVOIDANCE_FLAG_BEARING_VALID, av->have_dir);
     bf_set_flag(&r->flags, BF_AVOIDANCE_FLAG_ACTIVE, fn != 0.0f || fe != 0.0f);
     bf_set_flag(&r->flags, BF_AVOIDANCE_FLAG_STALE, st == BF_INFO_STALE);
@@ -325,6 +324,9 @@ bf_status_t bf_avoidance_get_report(const bf_avoidance_t *av, bf_avoidance_repor
         return BF_ERR_NULL;
     }
     *report_out = av->report;
+    /* Derived here rather than every cycle: only a reader of the report needs it. */
+    report_out->obstacle_bearing_rad =
+        av->have_dir ? bf_math_atan2(av->dir_ned[1], av->dir_ned[0]) : 0.0f;
     return BF_OK;
 }
 

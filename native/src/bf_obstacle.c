@@ -114,23 +114,35 @@ static bf_scan_range_t bf_scan_range(const bf_obstacle_msg_t *msg)
     return r;
 }
 
-/* One element. An invalid reading is replaced by max_distance, whose weight
- * Dmax/Dmax - 1 is exactly 0 and which is the nearest-distance fallback anyway,
- * so no branch and no select on floats is needed. A touching reading (0) counts
- * as the closest resolvable distance, 1 cm. Returns the (replaced) reading. */
-BF_ALWAYS_INLINE uint32_t bf_scan_element(uint32_t d, const bf_scan_range_t *r, float dir_x,
-                                       float dir_y, float *sx, float *sy, uint32_t *count)
+/* 1 for a valid reading: touching (0) or inside [lo, lo + span]. */
+BF_ALWAYS_INLINE uint32_t bf_scan_valid(uint32_t d, const bf_scan_range_t *r)
 {
-    const uint32_t touching = (uint32_t)(d == 0u);
-    const uint32_t valid = (uint32_t)(d - r->lo <= r->span) | touching;
-    const uint32_t keep = 0u - valid; /* all ones for a valid reading */
-    const uint32_t d_sel = ((d | touching) & keep) | (r->dmax & ~keep);
+    return (uint32_t)(d - r->lo <= r->span) | (uint32_t)(d == 0u);
+}
+
+/* The reading the weight is computed from. An invalid reading is replaced by
+ * max_distance, whose weight Dmax/Dmax - 1 is exactly 0 and which is the
+ * nearest-distance fallback anyway, so no branch and no float select is needed.
+ * A touching reading (0) counts as the closest resolvable distance, 1 cm. */
+BF_ALWAYS_INLINE uint32_t bf_scan_select(uint32_t d, const bf_scan_range_t *r)
+{
+    const uint32_t keep = 0u - bf_scan_valid(d, r); /* all ones for a valid reading */
+    return ((d | (uint32_t)(d == 0u)) & keep) | (r->dmax & ~keep);
+}
+
+#if defined(__ARM_ARCH) && !defined(__ARM_NEON)
+/* One element of the fused schedule (see below). */
+BF_ALWAYS_INLINE uint32_t bf_scan_element(uint32_t d, const bf_scan_range_t *r, float dir_x,
+                                          float dir_y, float *sx, float *sy, uint32_t *count)
+{
+    const uint32_t d_sel = bf_scan_select(d, r);
     const float w = r->dmax_f / (float)d_sel - 1.0f;
     *sx += w * dir_x;
     *sy += w * dir_y;
-    *count += valid;
+    *count += bf_scan_valid(d, r);
     return d_sel;
 }
+#endif
 
 BF_ALWAYS_INLINE uint32_t bf_min_u32(uint32_t a, uint32_t b)
 {
@@ -142,21 +154,34 @@ BF_ALWAYS_INLINE uint32_t bf_min_u32(uint32_t a, uint32_t b)
  * are the critical path; four lanes cut it by four on a superscalar core and
  * cost nothing on a Cortex-M (plain scalar registers). The order is fixed by
  * the source, so every target still rounds identically. */
-void bf_obstacle_scan_spec(const bf_obstacle_msg_t *msg, const bf_obstacle_table_t *table,
-                           bf_obstacle_scan_t *scan_out)
+/* Two schedules of the same arithmetic. Both compute every w_j = Dmax/d_j - 1 the
+ * same way and add w_j * dir_j into lane j mod 4 in increasing j, then combine
+ * (l0 + l1) + (l2 + l3): the results are bit-identical (the cross-check runs the
+ * fused one on Cortex-M against the two-pass one on the host, 0 ULP).
+ * - fused, for scalar FPUs (Cortex-M): one pass, everything in registers;
+ * - two-pass, for SIMD hosts: an element-wise pass the compiler vectorises
+ *   (4 divisions at a time) and a lane-wise accumulation it vectorises too. */
+#if defined(__ARM_ARCH) && !defined(__ARM_NEON)
+#define BF_SCAN_FUSED 1
+#else
+#define BF_SCAN_FUSED 0
+#endif
+
+#if BF_SCAN_FUSED
+static void bf_scan_spec_sums(const bf_obstacle_msg_t *msg, const bf_obstacle_table_t *table,
+                              const bf_scan_range_t *r, bf_obstacle_scan_t *scan_out)
 {
-    const bf_scan_range_t r = bf_scan_range(msg);
     const uint16_t *d = msg->distances_cm;
     const float *cx = table->dir_x;
     const float *cy = table->dir_y;
     float x0 = 0.0f, x1 = 0.0f, x2 = 0.0f, x3 = 0.0f;
     float y0 = 0.0f, y1 = 0.0f, y2 = 0.0f, y3 = 0.0f;
-    uint32_t n0 = r.dmax, n1 = r.dmax, count = 0u;
+    uint32_t n0 = r->dmax, n1 = r->dmax, count = 0u;
     for (int j = 0; j < BF_OBSTACLE_MAX_ELEMENTS; j += 4) {
-        const uint32_t c0 = bf_scan_element(d[j], &r, cx[j], cy[j], &x0, &y0, &count);
-        const uint32_t c1 = bf_scan_element(d[j + 1], &r, cx[j + 1], cy[j + 1], &x1, &y1, &count);
-        const uint32_t c2 = bf_scan_element(d[j + 2], &r, cx[j + 2], cy[j + 2], &x2, &y2, &count);
-        const uint32_t c3 = bf_scan_element(d[j + 3], &r, cx[j + 3], cy[j + 3], &x3, &y3, &count);
+        const uint32_t c0 = bf_scan_element(d[j], r, cx[j], cy[j], &x0, &y0, &count);
+        const uint32_t c1 = bf_scan_element(d[j + 1], r, cx[j + 1], cy[j + 1], &x1, &y1, &count);
+        const uint32_t c2 = bf_scan_element(d[j + 2], r, cx[j + 2], cy[j + 2], &x2, &y2, &count);
+        const uint32_t c3 = bf_scan_element(d[j + 3], r, cx[j + 3], cy[j + 3], &x3, &y3, &count);
         n0 = bf_min_u32(n0, bf_min_u32(c0, c1));
         n1 = bf_min_u32(n1, bf_min_u32(c2, c3));
     }
@@ -164,6 +189,40 @@ void bf_obstacle_scan_spec(const bf_obstacle_msg_t *msg, const bf_obstacle_table
     scan_out->sum_y = (y0 + y1) + (y2 + y3);
     scan_out->nearest_cm = (float)bf_min_u32(n0, n1);
     scan_out->valid_count = count;
+}
+#else
+static void bf_scan_spec_sums(const bf_obstacle_msg_t *msg, const bf_obstacle_table_t *table,
+                              const bf_scan_range_t *r, bf_obstacle_scan_t *scan_out)
+{
+    float w[BF_OBSTACLE_MAX_ELEMENTS];
+    uint32_t nearest = r->dmax, count = 0u;
+    for (int j = 0; j < BF_OBSTACLE_MAX_ELEMENTS; ++j) {
+        const uint32_t d = msg->distances_cm[j];
+        const uint32_t d_sel = bf_scan_select(d, r);
+        w[j] = r->dmax_f / (float)d_sel - 1.0f;
+        nearest = bf_min_u32(nearest, d_sel);
+        count += bf_scan_valid(d, r);
+    }
+    float x[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    float y[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    for (int j = 0; j < BF_OBSTACLE_MAX_ELEMENTS; j += 4) {
+        for (int k = 0; k < 4; ++k) {
+            x[k] += w[j + k] * table->dir_x[j + k];
+            y[k] += w[j + k] * table->dir_y[j + k];
+        }
+    }
+    scan_out->sum_x = (x[0] + x[1]) + (x[2] + x[3]);
+    scan_out->sum_y = (y[0] + y[1]) + (y[2] + y[3]);
+    scan_out->nearest_cm = (float)nearest;
+    scan_out->valid_count = count;
+}
+#endif
+
+void bf_obstacle_scan_spec(const bf_obstacle_msg_t *msg, const bf_obstacle_table_t *table,
+                           bf_obstacle_scan_t *scan_out)
+{
+    const bf_scan_range_t r = bf_scan_range(msg);
+    bf_scan_spec_sums(msg, table, &r, scan_out);
 }
 
 void bf_obstacle_scan_thesis2018(const bf_obstacle_msg_t *msg, const bf_obstacle_table_t *table,

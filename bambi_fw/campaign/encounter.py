@@ -90,6 +90,8 @@ class RunRecord:
         reached_goal: came within 1.5 m (horizontal) of the goal behind the obstacle; False
             while flying means it is held in front of the obstacle (a local minimum: the module
             is a safety layer, not a planner).
+        lidar_scans: scans the lidar produced.
+        lidar_lost: of those, lost on the link to the module (the encounter's dropout_prob).
         sim_time_s: simulated time, s.
         wall_time_s: computing time of the run, s (not part of the deterministic result).
         build: fingerprint of the compiled module and simulator that flew it.
@@ -106,6 +108,8 @@ class RunRecord:
     peak_avoid_thrust: float
     mission_continues: bool
     reached_goal: bool
+    lidar_scans: int
+    lidar_lost: int
     sim_time_s: float
     wall_time_s: float
     build: str
@@ -182,6 +186,8 @@ def setup(enc: Encounter, profile: str) -> tuple[Simulator, dict[str, Any]]:
         base = LidarParams.rplidar_thesis(conv)
         lidar = LidarParams(**{**base.__dict__, "scan_rate_hz": enc.scan_rate_hz,
                                "noise_std_m": enc.noise_std_m})
+    lidar = LidarParams(**{**lidar.__dict__, "dropout_prob": enc.dropout_prob,
+                           "latency_s": enc.latency_s})
     fcu = FcuParams(xy_vel_max_m_s=enc.speed_m_s)
     env = EnvironmentParams(wind_ned_m_s=(enc.wind_n_m_s, enc.wind_e_m_s, 0.0),
                             gust_std_m_s=0.1 * enc.wind_m_s, seed=enc.sim_seed)
@@ -203,11 +209,15 @@ def fly(enc: Encounter, profile: str) -> tuple[RunRecord, SimResult, dict[str, A
     t0 = time.perf_counter()
     sim, g = setup(enc, profile)
     r = sim.run(None, g["duration_s"], log_rate_hz=LOG_RATE_HZ)
-    rec = evaluate(r, g, profile, time.perf_counter() - t0)
+    f = sim.fcu_state()
+    rec = evaluate(r, g, profile, time.perf_counter() - t0, int(f["lidar_scans"]),
+                   int(f["lidar_lost"]))
     return rec, r, g
 
 
-def evaluate(r: SimResult, g: dict[str, Any], profile: str, wall_s: float) -> RunRecord:
+def evaluate(r: SimResult, g: dict[str, Any], profile: str, wall_s: float, lidar_scans: int = 0,
+             lidar_lost: int = 0) -> RunRecord:
+    """The record of one finished run (scan counts from the simulator's FCU state)."""
     L = r.log
     clr = L["clearance"]
     dt = 1.0 / LOG_RATE_HZ
@@ -232,6 +242,7 @@ def evaluate(r: SimResult, g: dict[str, Any], profile: str, wall_s: float) -> Ru
         peak_tilt_deg=float(np.degrees(np.nanmax(tilt))) if np.isfinite(tilt).any() else 0.0,
         peak_avoid_thrust=float(np.nanmax(avoid)) if np.isfinite(avoid).any() else 0.0,
         mission_continues=bool(ok_exit and controlled), reached_goal=reached,
+        lidar_scans=lidar_scans, lidar_lost=lidar_lost,
         sim_time_s=float(r.sim_time_s), wall_time_s=float(wall_s), build=BUILD_ID)
 
 

@@ -3,7 +3,9 @@ envelope maps (both profiles side by side), envelope edges and throughput.
 
 Envelope edges are found honestly out of sample: the edge (the lowest approach speed at which
 an obstacle type produced a collision) is taken from the even indices, and the collision count
-inside that envelope is then counted on the odd indices, which did not shape it.
+inside that envelope is then counted on the odd indices, which did not shape it. The same is
+done per band of message latency and of message dropout (thirds of the space's range), so the
+edge speed can be read as a function of the link quality.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import numpy as np
 
 from bambi_fw.campaign import shards
 from bambi_fw.campaign.encounter import PROFILES
-from bambi_fw.campaign.space import DEFAULT_BOUNDS, OBSTACLE_TYPES, SPACES
+from bambi_fw.campaign.space import DEFAULT_BOUNDS, OBSTACLE_TYPES, SPACES, SpaceBounds
 
 Z95 = 1.959963984540054
 
@@ -75,26 +77,64 @@ def _group_mask(c: dict[str, np.ndarray], t: str, lid: str) -> np.ndarray:
     return m
 
 
-def envelope_edges(c: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, float]:
-    """Per obstacle type and lidar ("box/rplidar", ...): the lowest approach speed with a
-    collision among ``mask``; inf if that group had none (or no runs)."""
-    out = {}
+#: a banding of one encounter field: (column, band edges); band j is [edges[j], edges[j + 1]),
+#: the last one closed
+Band = tuple[str, np.ndarray]
+
+
+def bands_for(bounds: SpaceBounds, column: str, n: int = 3) -> Band:
+    """n equal bands over the space's range of ``column`` (dropout_prob or latency_s)."""
+    lo, hi = getattr(bounds, column)
+    return column, np.linspace(lo, hi, n + 1)
+
+
+def band_label(edges: np.ndarray, j: int) -> str:
+    return f"{edges[j]:.3g}-{edges[j + 1]:.3g}"
+
+
+def _band_index(c: dict[str, np.ndarray], band: Band) -> np.ndarray:
+    col, edges = band
+    j: np.ndarray = np.clip(np.searchsorted(edges, c[col], side="right") - 1, 0, len(edges) - 2)
+    return j
+
+
+def _groups(c: dict[str, np.ndarray], band: Band | None) -> list[tuple[str, np.ndarray]]:
+    """(key, mask) per obstacle type and lidar ("box/rplidar"), and per band if given
+    ("box/rplidar/0-0.1")."""
+    out = []
+    j = _band_index(c, band) if band is not None else None
     for t, lid in GROUPS:
-        sel = mask & _group_mask(c, t, lid) & c["collision"]
-        out[f"{t}/{lid}"] = float(c["speed_m_s"][sel].min()) if sel.any() else math.inf
+        m = _group_mask(c, t, lid)
+        if band is None or j is None:
+            out.append((f"{t}/{lid}", m))
+            continue
+        for b in range(len(band[1]) - 1):
+            out.append((f"{t}/{lid}/{band_label(band[1], b)}", m & (j == b)))
     return out
 
 
-def envelope_validation(c: dict[str, np.ndarray]) -> dict[str, Any]:
+def envelope_edges(c: dict[str, np.ndarray], mask: np.ndarray,
+                   band: Band | None = None) -> dict[str, float]:
+    """Per obstacle type and lidar ("box/rplidar", ...), and per band of ``band`` if given: the
+    lowest approach speed with a collision among ``mask``; inf if that group had none (or no
+    runs)."""
+    out = {}
+    for key, g in _groups(c, band):
+        sel = mask & g & c["collision"]
+        out[key] = float(c["speed_m_s"][sel].min()) if sel.any() else math.inf
+    return out
+
+
+def envelope_validation(c: dict[str, np.ndarray], band: Band | None = None) -> dict[str, Any]:
     """Edges from the even indices, collisions inside them counted on the odd indices."""
     even = c["index"] % 2 == 0
-    edges = envelope_edges(c, even)
+    edges = envelope_edges(c, even, band)
     inside = np.zeros(len(c["index"]), bool)
-    for t, lid in GROUPS:
-        inside |= _group_mask(c, t, lid) & (c["speed_m_s"] < edges[f"{t}/{lid}"])
+    for key, g in _groups(c, band):
+        inside |= g & (c["speed_m_s"] < edges[key])
     odd_in = ~even & inside
     r = Rate(int((c["collision"] & odd_in).sum()), int(odd_in.sum()))
-    return {"edges_from_even_m_s": edges, "edges_all_m_s": envelope_edges(c, np.ones_like(even)),
+    return {"edges_from_even_m_s": edges, "edges_all_m_s": envelope_edges(c, np.ones_like(even), band),
             "validation_odd": r}
 
 
@@ -140,10 +180,17 @@ MAPS: list[dict[str, Any]] = [
      "bins": np.linspace(0.0, 5.0, 6), "what": "speed x wind (all obstacle types)"},
     {"file": "map_speed_lidar.png", "y": "lidar", "label": "lidar", "cats": ["rplidar", "benewake"],
      "what": "speed x lidar preset"},
+    {"file": "map_speed_latency.png", "y": "latency_s", "label": "message latency [s]",
+     "range": "latency_s", "filter": ("box", "cylinder", "wall"),
+     "what": "solid obstacles, speed x OBSTACLE_DISTANCE latency (both lidars)"},
+    {"file": "map_speed_dropout.png", "y": "dropout_prob", "label": "message dropout rate",
+     "range": "dropout_prob", "filter": ("box", "cylinder", "wall"),
+     "what": "solid obstacles, speed x OBSTACLE_DISTANCE dropout rate (both lidars)"},
 ]
 
 
 def _select(c: dict[str, np.ndarray], filt: Sequence[str] | None) -> np.ndarray:
+    """Runs whose obstacle type or lidar is one of ``filt`` (all runs if empty)."""
     if not filt:
         return np.ones(len(c["index"]), bool)
     m = np.zeros(len(c["index"]), bool)
@@ -152,7 +199,10 @@ def _select(c: dict[str, np.ndarray], filt: Sequence[str] | None) -> np.ndarray:
     return m
 
 
-def plot_maps(out: Path, cols: dict[str, dict[str, np.ndarray]]) -> list[str]:
+def plot_maps(out: Path, cols: dict[str, dict[str, np.ndarray]],
+              bounds: SpaceBounds = DEFAULT_BOUNDS) -> list[str]:
+    """The MAPS (both profiles side by side) and the minimum-distance histogram; latency and
+    dropout bins span ``bounds`` (the campaign's space)."""
     from bambi_fw.sim.scenarios._report import pyplot
 
     plt = pyplot()
@@ -165,6 +215,9 @@ def plot_maps(out: Path, cols: dict[str, dict[str, np.ndarray]]) -> list[str]:
             m = _select(c, spec.get("filter"))
             y = (np.hypot(c["wind_n_m_s"], c["wind_e_m_s"]) if spec["y"] == "wind" else c[spec["y"]])
             title = f"{prof}: collision rate (collisions/runs)"
+            if "range" in spec:
+                lo, hi = getattr(bounds, spec["range"])
+                spec = {**spec, "bins": np.linspace(lo, hi if hi > lo else lo + 1e-3, 7)}
             if "cats" in spec:
                 im = _cat_grid(ax, c["speed_m_s"][m], y[m], c["collision"][m], xb, spec["cats"], title)
             else:
@@ -209,7 +262,8 @@ def build_report(out: Path | str) -> dict[str, Any]:
     cols = {p: c for p, c in cols.items() if c}
     if not cols:
         raise ValueError(f"{out}: no records yet")
-    files = plot_maps(out, cols)
+    bounds = SPACES[man.get("space", "full")]
+    files = plot_maps(out, cols, bounds)
     summary: dict[str, Any] = {"seed": man["seed"], "n_requested": man["n"], "profiles": {}}
     lines = [f"# Encounter campaign (seed {man['seed']}, space '{man.get('space', 'full')}')", ""]
     lines += ["Each encounter is drawn from the declared space (`bambi_fw/campaign/space.py`, version "
@@ -274,6 +328,32 @@ def build_report(out: Path | str) -> dict[str, Any]:
             "held_out_inside": {"k": val.k, "n": val.n, "clopper_pearson_95": list(val.clopper_pearson())}}
     lines += [""] + [f"- {p}, held-out runs inside the even-index envelope: "
                      f"{envelope_validation(c)['validation_odd'].text()}" for p, c in cols.items()] + [""]
+    for col, what in (("latency_s", "message latency [s]"), ("dropout_prob", "message dropout rate")):
+        band = bands_for(bounds, col)
+        lines += [f"### Edges per band of {what}", "",
+                  f"The same edges, found separately in each third of the space's {what} range "
+                  "(even indices; 'all' = every index).", "",
+                  "| profile | lidar | band | " + " | ".join(OBSTACLE_TYPES) + " |",
+                  "|---|---|---|" + "---|" * len(OBSTACLE_TYPES)]
+        for p, c in cols.items():
+            v = envelope_validation(c, band)
+            for lid in ("rplidar", "benewake"):
+                for j in range(len(band[1]) - 1):
+                    lab = band_label(band[1], j)
+                    lines.append(f"| {p} | {lid} | {lab} | " + " | ".join(
+                        f"{_edge_text(v['edges_from_even_m_s'][f'{t}/{lid}/{lab}'])} (all: "
+                        f"{_edge_text(v['edges_all_m_s'][f'{t}/{lid}/{lab}'])})"
+                        for t in OBSTACLE_TYPES) + " |")
+            val = v["validation_odd"]
+            summary["profiles"][p]["envelope"][f"by_{col}"] = {
+                "bands": [float(x) for x in band[1]],
+                "edges_from_even_m_s": {k: (e if math.isfinite(e) else None)
+                                        for k, e in v["edges_from_even_m_s"].items()},
+                "held_out_inside": {"k": val.k, "n": val.n,
+                                    "clopper_pearson_95": list(val.clopper_pearson())}}
+        lines += [""] + [f"- {p}, held-out runs inside the banded even-index envelope: "
+                         f"{envelope_validation(c, band)['validation_odd'].text()}"
+                         for p, c in cols.items()] + [""]
     lines += ["## Maps", ""]
     for spec in MAPS:
         lines += [f"**{spec['what']}**", "", f"![{spec['file']}]({spec['file']})", ""]
@@ -301,10 +381,11 @@ def build_report(out: Path | str) -> dict[str, Any]:
     lines.append(f"- compiled module + simulator build(s) that flew these records: {', '.join(builds)}")
     lines += ["", "## Limits of this campaign", "",
               f"- Space '{man.get('space', 'full')}': {SPACES[man.get('space', 'full')]}.",
-              "- Message dropout and latency are not in the space: the simulator's C loop feeds the "
-              "module itself and has neither knob.",
-              "- The simulator lumps attitude dynamics into a tilt lag and has no sensor latency "
-              "(see `bambi_fw/sim/README.md`).",
+              "- Dropout and latency act on the lidar -> module link only (independent losses, a "
+              "fixed latency per encounter, no jitter, no burst losses); the module rotates a late "
+              "scan with the yaw at delivery, as an FCU does at receive time.",
+              "- The simulator lumps attitude dynamics into a tilt lag and has no latency elsewhere "
+              "(estimator, setpoints; see `bambi_fw/sim/README.md`).",
               "- One obstacle per encounter; the corner is a 90-degree V flown into head-on.",
               "- 'Mission could continue' is judged at the end of a fixed window (6 s after the "
               "nominal straight-line arrival at the goal): no contact, within 1 m of the commanded "

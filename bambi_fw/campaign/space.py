@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 #: bump when the space or the encounter set-up changes (stored in campaign.json, checked on resume)
-SPACE_VERSION = 3
+SPACE_VERSION = 4
 
 OBSTACLE_TYPES = ("box", "cylinder", "wall", "corner", "lattice")
 LIDAR_PRESETS = ("rplidar", "benewake")
@@ -26,10 +26,12 @@ LIDAR_PRESETS = ("rplidar", "benewake")
 
 @dataclass(frozen=True)
 class SpaceBounds:
-    """Declared ranges (uniform unless stated). Speeds m/s, lengths m, angles deg, rates Hz.
+    """Declared ranges (uniform unless stated). Speeds m/s, lengths m, angles deg, rates Hz,
+    times s.
 
-    Message dropout and latency are not in the space: the simulator's C loop calls
-    ``bf_avoidance_ingest`` itself and has no knob for either.
+    dropout_prob / latency_s act on the OBSTACLE_DISTANCE link between the lidar and the
+    avoidance module (LidarParams.dropout_prob / latency_s): each scan lost with that
+    probability, the others delivered that long after they were taken.
     """
 
     speed_m_s: tuple[float, float] = (1.0, 8.0)
@@ -43,21 +45,29 @@ class SpaceBounds:
     wind_m_s: tuple[float, float] = (0.0, 5.0)
     box_depth_m: tuple[float, float] = (0.5, 4.0)
     lattice_leg_radius_m: tuple[float, float] = (0.03, 0.08)
+    dropout_prob: tuple[float, float] = (0.0, 0.5)
+    latency_s: tuple[float, float] = (0.0, 0.3)
     obstacle_types: tuple[str, ...] = OBSTACLE_TYPES
 
 
 DEFAULT_BOUNDS = SpaceBounds()
 
-#: named spaces. "full": the whole declared space. "envelope": the envelope found by the
-#: full campaign for the spec profile (solid obstacles, up to 4 m/s; lattice towers and corners
-#: are outside it), to check the spec goal of 0 collisions inside the envelope.
-#: "envelope-rplidar": the same with the RPLidar-like scanner only (the Benewake stepper's
-#: 0.36 s revolution still collides inside "envelope").
+#: named spaces. "full": the whole declared space. The envelopes were read off the even indices
+#: of the full campaign (version 4, seed 2026) for the spec profile, before its odd indices were
+#: looked at, and are flown as fresh campaigns to check the spec goal of 0 collisions in 10,000
+#: inside the envelope:
+#: "envelope": solid obstacles (box, cylinder, wall), the RPLidar-like scanner (5-20 Hz), up to
+#: 4 m/s, message latency up to 0.3 s and dropout up to 0.3 (above 0.3 the even-index edge drops
+#: to 3.2 m/s; lattice towers and corners are outside, and so is the Benewake stepper, whose
+#: edge falls to 1.2-2.3 m/s once dropout exceeds 0.1).
+#: "envelope-benewake": the same obstacles and speeds with the Benewake stepper, dropout up to 0.1.
 SPACES: dict[str, SpaceBounds] = {
     "full": DEFAULT_BOUNDS,
-    "envelope": SpaceBounds(speed_m_s=(1.0, 4.0), obstacle_types=("box", "cylinder", "wall")),
-    "envelope-rplidar": SpaceBounds(speed_m_s=(1.0, 4.0), obstacle_types=("box", "cylinder", "wall"),
-                                    p_benewake=0.0),
+    "envelope": SpaceBounds(speed_m_s=(1.0, 4.0), obstacle_types=("box", "cylinder", "wall"),
+                            p_benewake=0.0, dropout_prob=(0.0, 0.3)),
+    "envelope-benewake": SpaceBounds(speed_m_s=(1.0, 4.0),
+                                     obstacle_types=("box", "cylinder", "wall"), p_benewake=1.0,
+                                     dropout_prob=(0.0, 0.1)),
 }
 
 
@@ -80,6 +90,8 @@ class Encounter:
         lidar: "rplidar" (40 rays, 6 m) or "benewake" (36-step stepper, 8 m).
         scan_rate_hz: full scans per second, Hz.
         noise_std_m: lidar range noise, m.
+        dropout_prob: probability that one scan message is lost on the way to the module.
+        latency_s: scan age at delivery to the module, s (rounded to the 1 ms physics step).
         wind_n_m_s / wind_e_m_s: steady wind, NED, m/s (gusts: 10 % of the wind speed).
         sim_seed: seed of the simulator's noise processes.
     """
@@ -96,6 +108,8 @@ class Encounter:
     lidar: str
     scan_rate_hz: float
     noise_std_m: float
+    dropout_prob: float
+    latency_s: float
     wind_n_m_s: float
     wind_e_m_s: float
     sim_seed: int
@@ -139,6 +153,9 @@ def sample(seed: int, index: int, bounds: SpaceBounds | str = DEFAULT_BOUNDS) ->
     wind = _u(rng, bounds.wind_m_s)
     wind_dir = float(rng.uniform(0.0, 2.0 * math.pi))
     sim_seed = int(rng.integers(0, 2**62))
+    # drawn last (space version 4), so the other fields of (seed, index) are those of version 3
+    dropout = _u(rng, bounds.dropout_prob)
+    latency = round(_u(rng, bounds.latency_s), 3)  # on the 1 ms physics grid, as flown
     # the lateral offset is a fraction of the half extent that the track aims at
     if obstacle in ("wall",):
         half = 0.5 * (4.0 + 4.0 * width)
@@ -155,5 +172,6 @@ def sample(seed: int, index: int, bounds: SpaceBounds | str = DEFAULT_BOUNDS) ->
         approach_angle_deg=angle, lateral_offset_m=frac * half, altitude_agl_m=alt,
         lidar="benewake" if benewake else "rplidar",
         scan_rate_hz=100.0 / 36.0 if benewake else rate, noise_std_m=noise,
+        dropout_prob=dropout, latency_s=latency,
         wind_n_m_s=wind * math.cos(wind_dir), wind_e_m_s=wind * math.sin(wind_dir),
         sim_seed=sim_seed)

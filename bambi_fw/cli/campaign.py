@@ -20,10 +20,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="campaign seed (default 0)")
     parser.add_argument("--profile", nargs="+", default=None, choices=("spec", "thesis2018"),
                         help="avoidance profile(s) (default: both, on the same encounters)")
-    parser.add_argument("--space", default="full", choices=("full", "envelope", "envelope-rplidar"),
-                        help="parameter space: the whole declared space, or the envelope found "
-                        "for the spec profile, or that envelope with the RPLidar only "
-                        "(default: full)")
+    from bambi_fw.campaign.space import SPACES
+
+    parser.add_argument("--space", default="full", choices=tuple(SPACES),
+                        help="parameter space: the whole declared space, or an envelope found "
+                        "for the spec profile (bambi_fw/campaign/space.py SPACES; default: full)")
     parser.add_argument("--scheduler", default=None,
                         help="Dask scheduler address, e.g. tcp://host:8786 (default: a LocalCluster)")
     parser.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")

@@ -9,8 +9,9 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, field, fields
-from typing import Any
+from typing import Any, ClassVar
 
+from bambi_fw.sim._simcore import lib
 from bambi_fw.sim.errors import SimConfigError
 
 GRAVITY_M_S2 = 9.80665
@@ -193,6 +194,17 @@ class LidarParams:
         convention: LidarConvention.
         enabled: False = no lidar.
         sensor_type: MAV_DISTANCE_SENSOR (0 = laser).
+        dropout_prob: probability that one scan message is lost between the lidar and the
+            avoidance module, [0, 1], drawn independently per scan from a seeded RNG stream of
+            its own (a seed's noise and gusts do not depend on it).
+        latency_s: time from taking a scan to its delivery to ``bf_avoidance_ingest``, s
+            (rounded to the physics step). The module receives the scan as measured but
+            rotates it with the yaw at delivery, as an FCU does at receive time. At most
+            LINK_QUEUE scans can be in flight: latency_s + physics step <= LINK_QUEUE / scan
+            rate.
+
+    The ``lidar_messages()`` ring holds every scan as produced, unaffected by dropout and
+    latency (those act on the in-loop link only).
     """
 
     n_rays: int = 40
@@ -207,6 +219,11 @@ class LidarParams:
     convention: LidarConvention | str = LidarConvention.ORIGINAL
     enabled: bool = True
     sensor_type: int = 0
+    dropout_prob: float = 0.0
+    latency_s: float = 0.0
+
+    #: scans that can be in flight on the lidar -> avoidance link (BF_SIM_LIDAR_LINK_QUEUE)
+    LINK_QUEUE: ClassVar[int] = int(lib.BF_SIM_LIDAR_LINK_QUEUE)
 
     def __post_init__(self) -> None:
         try:
@@ -231,6 +248,14 @@ class LidarParams:
             raise SimConfigError("LidarParams.mount_frd_m: expected 3 finite numbers (FRD, m)")
         _require(self, "sensor_type", isinstance(self.sensor_type, int) and 0 <= self.sensor_type <= 255,
                  "must be a uint8")
+        _finite(self, "dropout_prob")
+        _require(self, "dropout_prob", 0.0 <= self.dropout_prob <= 1.0, "must be in [0, 1]")
+        _finite(self, "latency_s")
+        _require(self, "latency_s", self.latency_s >= 0.0, "must be >= 0")
+        _require(self, "latency_s", self.latency_s <= self.LINK_QUEUE / self.scan_rate_hz,
+                 f"must be <= {self.LINK_QUEUE} scan periods ({self.LINK_QUEUE} / scan_rate_hz "
+                 f"= {self.LINK_QUEUE / self.scan_rate_hz:.4g} s): the link queue holds "
+                 f"{self.LINK_QUEUE} scans")
 
     @property
     def period_us(self) -> int:
@@ -278,6 +303,8 @@ class LidarParams:
         c.mount_frd_m = list(self.mount_frd_m)
         c.convention = 0 if self.convention is LidarConvention.ORIGINAL else 1
         c.sensor_type = self.sensor_type
+        c.dropout_prob = self.dropout_prob
+        c.latency_us = int(round(self.latency_s * 1e6 / dt_us)) * dt_us
         return c
 
 

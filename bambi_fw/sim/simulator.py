@@ -50,6 +50,9 @@ _STATUS_TEXT = {
     int(lib.BF_SIM_ERR_SETPOINT): "setpoint: PX4's input check rejects it",
     int(lib.BF_SIM_ERR_TRACK): "track: empty or zero period",
     int(lib.BF_SIM_ERR_AVOIDANCE): "avoidance: the module rejects the configuration",
+    int(lib.BF_SIM_ERR_LIDAR_DROPOUT): "params.lidar.dropout_prob: must be in [0, 1]",
+    int(lib.BF_SIM_ERR_LIDAR_LATENCY): "params.lidar.latency_s: more scans in flight than the "
+    "link queue holds (latency_s + physics step must be <= LidarParams.LINK_QUEUE scan periods)",
 }
 
 
@@ -245,6 +248,18 @@ class Simulator:
         out: dict[str, Any] = {}
         for name, fld in ffi.typeof("bf_sim_fcu_state_t").fields:
             v = getattr(f, name)
+            out[name] = np.array(list(v)) if fld.type.kind == "array" else v
+        return out
+
+    def avoidance_report(self) -> dict[str, Any]:
+        """The avoidance module's report of the last cycle (bf_avoidance_report_t: NED thrusts,
+        distances in m, obstacle_bearing_rad clockwise from north, flags BF_AVOIDANCE_FLAG_*);
+        all zero when flying without the module."""
+        r = ffi.new("bf_avoidance_report_t *")
+        _check(lib.bf_sim_get_avoidance_report(self._sim, r))
+        out: dict[str, Any] = {}
+        for name, fld in ffi.typeof("bf_avoidance_report_t").fields:
+            v = getattr(r, name)
             out[name] = np.array(list(v)) if fld.type.kind == "array" else v
         return out
 

@@ -4,6 +4,8 @@
 #include <string.h>
 #include "bf_sim_internal.h"
 
+#define BF_SIM_LINK_SEED_XOR 0x9E3779B97F4A7C15ULL
+
 typedef struct {
     double gust_a, gust_b, pos_a, pos_b, vel_a, vel_b;
 } gm_coeffs_t;
@@ -54,6 +56,11 @@ static int32_t rates_check(const bf_sim_fcu_t *f, const bf_sim_lidar_t *l, const
             (l->sequential && step * (uint32_t)l->n_rays != l->period_us)) {
             return BF_SIM_ERR_RATES;
         }
+        /* scans pending on the link right after a push: ceil((latency + dt) / period) */
+        if ((uint64_t)l->latency_us + (uint64_t)e->dt_us >
+            (uint64_t)BF_SIM_LIDAR_LINK_QUEUE * (uint64_t)l->period_us) {
+            return BF_SIM_ERR_LIDAR_LATENCY;
+        }
     }
     return BF_SIM_OK;
 }
@@ -96,6 +103,8 @@ int32_t bf_sim_init(bf_sim_t *sim, const bf_sim_vehicle_t *vehicle, const bf_sim
         sim->avoid_on = 1;
     }
     bf_sim_rng_seed(&sim->rng, env->seed);
+    /* dropout has a stream of its own: a seed's noise and gusts do not depend on dropout_prob */
+    bf_sim_rng_seed(&sim->link_rng, env->seed ^ BF_SIM_LINK_SEED_XOR);
     for (int i = 0; i < 3; i++) {
         sim->cmd.body_z_ned[i] = initial->body_z_ned[i];
         sim->prev_vel_est[i] = (float)initial->vel_ned_m_s[i];
@@ -176,10 +185,36 @@ static void lidar_finish_scan(bf_sim_t *s)
     }
     s->ring[slot] = msg;
     s->f.lidar_scans++;
-    if (s->avoid_on) {
-        /* the FCU's yaw estimate rotates the scan; ground-truth yaw here */
-        s->f.avoidance_status = (int32_t)bf_avoidance_ingest(&s->av, &msg, (float)s->x.yaw_rad,
-                                                             s->x.t_us);
+    /* the link to the avoidance module: lost, or queued until t + latency */
+    if (s->lidar.dropout_prob > 0.0f &&
+        bf_sim_rng_uniform(&s->link_rng) <= (double)s->lidar.dropout_prob) {
+        s->f.lidar_lost++;
+        return;
+    }
+    if (s->link_count == BF_SIM_LIDAR_LINK_QUEUE) {
+        /* unreachable: rates_check() bounds latency_us by the queue size; never overwrite */
+        s->f.lidar_lost++;
+        return;
+    }
+    uint32_t q = (s->link_head + s->link_count) % BF_SIM_LIDAR_LINK_QUEUE;
+    s->link_msg[q] = msg;
+    s->link_due_us[q] = s->x.t_us + (uint64_t)s->lidar.latency_us;
+    s->link_count++;
+}
+
+static void link_deliver(bf_sim_t *s)
+{
+    while (s->link_count > 0u && s->link_due_us[s->link_head] <= s->x.t_us) {
+        const bf_obstacle_msg_t *msg = &s->link_msg[s->link_head];
+        if (s->avoid_on) {
+            /* received now: the receiver rotates the scan with the yaw it has now, not the yaw
+             * at which the scan was taken (part of what latency costs); ground-truth yaw here */
+            s->f.avoidance_status = (int32_t)bf_avoidance_ingest(&s->av, msg, (float)s->x.yaw_rad,
+                                                                 s->x.t_us);
+        }
+        s->f.lidar_delivered++;
+        s->link_head = (s->link_head + 1u) % BF_SIM_LIDAR_LINK_QUEUE;
+        s->link_count--;
     }
 }
 
@@ -381,6 +416,9 @@ int32_t bf_sim_advance(bf_sim_t *s, const bf_sim_track_t *track, uint64_t t_end_
             lidar_sample(s);
             s->next_lidar_us += s->lidar_step_us;
         }
+        if (s->link_count > 0u) {
+            link_deliver(s);
+        }
         if (s->x.t_us >= s->next_fcu_us) {
             ex = fcu_tick(s, track, &g);
             s->next_fcu_us += s->fcu.period_us;
@@ -429,6 +467,18 @@ int32_t bf_sim_get_fcu_state(const bf_sim_t *s, bf_sim_fcu_state_t *out)
     }
     *out = s->f;
     return BF_SIM_OK;
+}
+
+int32_t bf_sim_get_avoidance_report(const bf_sim_t *s, bf_avoidance_report_t *out)
+{
+    if (s == NULL || out == NULL) {
+        return BF_SIM_ERR_NULL;
+    }
+    if (!s->avoid_on) {
+        memset(out, 0, sizeof(*out));
+        return BF_SIM_OK;
+    }
+    return bf_avoidance_get_report(&s->av, out) == BF_OK ? BF_SIM_OK : BF_SIM_ERR_NULL;
 }
 
 int32_t bf_sim_lidar_pop(bf_sim_t *s, bf_obstacle_msg_t *out)

@@ -49,6 +49,12 @@ struct bf_sim {
     bf_obstacle_msg_t ring[BF_SIM_LIDAR_RING];
     uint32_t ring_head;
     uint32_t ring_count;
+    /* lidar -> avoidance link: a FIFO of scans in flight (latency_us) */
+    bf_obstacle_msg_t link_msg[BF_SIM_LIDAR_LINK_QUEUE];
+    uint64_t link_due_us[BF_SIM_LIDAR_LINK_QUEUE]; /**< delivery time of each queued scan */
+    uint32_t link_head;
+    uint32_t link_count;
+    uint64_t link_rng;          /**< dropout draws only: a stream of its own */
     double lidar_min_m;         /**< nearest valid reading of the last scan, NaN if none */
     double lidar_min_filt_m;    /**< the module's filtered nearest distance, NaN without module */
     /* avoidance */

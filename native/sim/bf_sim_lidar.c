@@ -19,7 +19,13 @@ int32_t bf_sim_lidar_check(const bf_sim_lidar_t *l)
              isfinite(l->mount_frd_m[0]) && isfinite(l->mount_frd_m[1]) &&
              isfinite(l->mount_frd_m[2]) &&
              (l->convention == BF_SIM_LIDAR_ORIGINAL || l->convention == BF_SIM_LIDAR_SPEC);
-    return ok ? BF_SIM_OK : BF_SIM_ERR_LIDAR;
+    if (!ok) {
+        return BF_SIM_ERR_LIDAR;
+    }
+    if (!(isfinite(l->dropout_prob) && l->dropout_prob >= 0.0f && l->dropout_prob <= 1.0f)) {
+        return BF_SIM_ERR_LIDAR_DROPOUT;
+    }
+    return BF_SIM_OK;
 }
 
 void bf_sim_lidar_ray_ned(const bf_sim_lidar_t *l, int32_t i, const double r[9], double d[3])

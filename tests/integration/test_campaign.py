@@ -77,6 +77,20 @@ def test_records_agree_with_the_simulator_exit(campaigns: dict[str, Any]) -> Non
         else:
             assert r["min_gap_m"] > 0.0
         assert r["time_inside_1m_s"] >= 0.0 and r["peak_tilt_deg"] >= 0.0
+        assert 0 <= r["lidar_lost"] <= r["lidar_scans"] and r["lidar_scans"] > 0
+
+
+def test_records_carry_the_link_dimensions(campaigns: dict[str, Any]) -> None:
+    """Dropout and latency are recorded per run, and the scans lost agree with the rate."""
+    recs = shards.read_records(campaigns["full"])
+    assert len({r["latency_s"] for r in recs}) > N // 2  # one draw per encounter
+    assert all(0.0 <= r["dropout_prob"] <= 0.5 and 0.0 <= r["latency_s"] <= 0.3 for r in recs)
+    # losses are independent per scan: the total lies within 4 standard deviations of sum n p
+    n = sum(r["lidar_scans"] for r in recs)
+    mean = sum(r["lidar_scans"] * r["dropout_prob"] for r in recs)
+    var = sum(r["lidar_scans"] * r["dropout_prob"] * (1 - r["dropout_prob"]) for r in recs)
+    lost = sum(r["lidar_lost"] for r in recs)
+    assert n > 1000 and abs(lost - mean) <= 4.0 * var ** 0.5
 
 
 def test_replay_of_an_index_gives_the_identical_record(campaigns: dict[str, Any],
@@ -103,6 +117,10 @@ def test_report_and_cli_errors(campaigns: dict[str, Any]) -> None:
         lo, hi = s["profiles"][p]["clopper_pearson_95"]
         assert lo <= s["profiles"][p]["rate"] <= hi
     assert "map_speed_width.png" in text and (d / "map_speed_width.png").exists()
+    for name in ("map_speed_latency.png", "map_speed_dropout.png"):
+        assert name in text and (d / name).stat().st_size > 1000
+    assert "Edges per band of message latency" in text
+    assert "held_out_inside" in s["profiles"]["spec"]["envelope"]["by_dropout_prob"]
     assert cli.main(["--n", "5"]) == 2  # no --out
     assert cli.main(["--replay", str(d.parent / "nope"), "1"]) == 2
     assert cli.main(["--out", str(d), "--n", "5", "--seed", "1", "--no-report"]) == 2  # other seed

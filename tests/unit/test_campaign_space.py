@@ -9,8 +9,14 @@ import numpy as np
 import pytest
 
 from bambi_fw.campaign import shards
-from bambi_fw.campaign.report import Rate, envelope_edges
-from bambi_fw.campaign.space import DEFAULT_BOUNDS, ENCOUNTER_FIELDS, OBSTACLE_TYPES, sample
+from bambi_fw.campaign.report import Rate, envelope_edges, envelope_validation
+from bambi_fw.campaign.space import (
+    DEFAULT_BOUNDS,
+    ENCOUNTER_FIELDS,
+    OBSTACLE_TYPES,
+    SPACE_VERSION,
+    sample,
+)
 
 
 def test_sample_is_a_function_of_seed_and_index_only() -> None:
@@ -32,6 +38,9 @@ def test_samples_stay_inside_the_declared_space() -> None:
         assert b.altitude_agl_m[0] <= e.altitude_agl_m <= b.altitude_agl_m[1]
         assert e.wind_m_s <= b.wind_m_s[1] + 1e-9
         assert b.noise_std_m[0] <= e.noise_std_m <= b.noise_std_m[1]
+        assert b.dropout_prob[0] <= e.dropout_prob <= b.dropout_prob[1]
+        assert b.latency_s[0] <= e.latency_s <= b.latency_s[1]
+        assert e.latency_s == round(e.latency_s, 3)  # on the 1 ms physics grid
         if e.lidar == "rplidar":
             assert b.rplidar_rate_hz[0] <= e.scan_rate_hz <= b.rplidar_rate_hz[1]
         else:
@@ -50,6 +59,11 @@ def test_envelope_space_is_a_sub_space() -> None:
     encs = [sample(4, i, "envelope") for i in range(300)]
     assert {e.obstacle for e in encs} == {"box", "cylinder", "wall"}
     assert all(1.0 <= e.speed_m_s <= 4.0 for e in encs)
+    assert {e.lidar for e in encs} == {"rplidar"}
+    assert all(e.dropout_prob <= 0.3 and e.latency_s <= 0.3 for e in encs)
+    assert max(e.dropout_prob for e in encs) > 0.25 and max(e.latency_s for e in encs) > 0.25
+    bw = [sample(4, i, "envelope-benewake") for i in range(100)]
+    assert {e.lidar for e in bw} == {"benewake"} and all(e.dropout_prob <= 0.1 for e in bw)
     # the full space's draw does not depend on the named-space machinery
     assert sample(4, 11, "full") == sample(4, 11)
 
@@ -78,7 +92,8 @@ def _row(i: int, profile: str, collision: bool) -> dict[str, object]:
             "collision": collision, "ground_strike": False, "min_clearance_m": 0.1 + 1 / 3,
             "min_gap_m": 1 / 3 - 0.28, "time_inside_1m_s": 0.02 * i, "peak_tilt_deg": math.pi * 10,
             "peak_avoid_thrust": 1e-7 * i, "mission_continues": not collision,
-            "reached_goal": i % 2 == 0, "sim_time_s": 12.3, "wall_time_s": 0.01,
+            "reached_goal": i % 2 == 0, "lidar_scans": 100 + i, "lidar_lost": i,
+            "sim_time_s": 12.3, "wall_time_s": 0.01,
             "build": "0123abcd"}
 
 
@@ -103,6 +118,24 @@ def test_manifest_refuses_a_different_seed(tmp_path: Path) -> None:
         shards.write_manifest(tmp_path, 6, 10, ["spec"])
 
 
+def test_resume_refuses_a_campaign_of_another_space_version(tmp_path: Path) -> None:
+    # GIVEN a directory made by the previous space version (no dropout or latency columns)
+    shards.write_manifest(tmp_path, 5, 10, ["spec"])
+    m = shards.read_manifest(tmp_path)
+    m["space_version"] = SPACE_VERSION - 1
+    shards.save_manifest(tmp_path, m)
+    # THEN resuming it with this version is refused, naming both versions
+    with pytest.raises(ValueError, match=f"version {SPACE_VERSION - 1}.*version {SPACE_VERSION}"):
+        shards.write_manifest(tmp_path, 5, 10, ["spec"])
+    # and shards written without the new columns are refused on reading
+    d = tmp_path / "shards"
+    d.mkdir()
+    old_cols = [c for c in shards.COLUMNS if c not in ("dropout_prob", "latency_s")]
+    (d / "shard-000000.csv").write_text(",".join(old_cols) + "\n")
+    with pytest.raises(ValueError, match="columns"):
+        shards.read_records(tmp_path)
+
+
 def test_envelope_edge_is_the_lowest_colliding_speed_per_type() -> None:
     c = {"obstacle": np.array(["box", "box", "box", "wall", "lattice", "lattice", "box"]),
          "lidar": np.array(["rplidar"] * 6 + ["benewake"]),
@@ -114,6 +147,25 @@ def test_envelope_edge_is_the_lowest_colliding_speed_per_type() -> None:
     # a mask hides the runs outside it
     e2 = envelope_edges(c, np.array([True, True, False, True, True, True, True]))
     assert e2["box/rplidar"] == 6.5
+
+
+def test_banded_edges_and_their_held_out_check() -> None:
+    # GIVEN boxes seen by the RPLidar: low latency collides from 6 m/s, high latency from 3 m/s
+    c = {"index": np.arange(8),
+         "obstacle": np.array(["box"] * 8), "lidar": np.array(["rplidar"] * 8),
+         "latency_s": np.array([0.05, 0.05, 0.05, 0.05, 0.25, 0.25, 0.25, 0.3]),
+         "speed_m_s": np.array([6.0, 5.0, 2.0, 7.0, 3.0, 2.5, 5.0, 2.0]),
+         "collision": np.array([True, False, False, True, True, True, False, False])}
+    band = ("latency_s", np.array([0.0, 0.1, 0.2, 0.3]))
+    e = envelope_edges(c, c["index"] % 2 == 0, band)
+    # THEN each band has its own edge (0.3 s falls in the last, closed band)
+    assert e["box/rplidar/0-0.1"] == 6.0 and e["box/rplidar/0.2-0.3"] == 3.0
+    assert math.isinf(e["box/rplidar/0.1-0.2"])
+    v = envelope_validation(c, band)
+    # held out (odd): 5.0 (< 6, safe), 7.0 (outside), 2.5 (< 3, collided), 2.0 at 0.3 s (< 3, safe)
+    assert (v["validation_odd"].k, v["validation_odd"].n) == (1, 3)
+    # without bands the edge is the lowest over all latencies
+    assert envelope_edges(c, np.ones(8, bool))["box/rplidar"] == 2.5
 
 
 def test_every_encounter_starts_outside_both_lidar_ranges() -> None:

@@ -13,8 +13,12 @@
  * thrust (1 = all motors at full command), NED.
  *
  * Loop (one physics tick of dt_us, all rates are integer multiples of it):
- *   lidar sample due -> ray-cast from the true pose, encode OBSTACLE_DISTANCE,
- *                       bf_avoidance_ingest() (sensor rate)
+ *   lidar sample due -> ray-cast from the true pose, encode OBSTACLE_DISTANCE;
+ *                       the message is lost with dropout_prob, else queued on the
+ *                       lidar -> avoidance link for latency_us (sensor rate)
+ *   link delivery    -> each queued scan whose delivery time has come goes to
+ *                       bf_avoidance_ingest(msg, yaw now, now): the receiver rotates it
+ *                       with the yaw it has at receive time, as an FCU does
  *   FCU tick due     -> setpoint (zero-order hold), estimator, PX4 PositionControl,
  *                       bf_avoidance_thrust() + bf_avoidance_apply() (listing 3.3),
  *                       thrust -> attitude and motor command
@@ -40,7 +44,11 @@ typedef enum {
     BF_SIM_ERR_STATE = -908,      /**< initial state not finite */
     BF_SIM_ERR_SETPOINT = -909,   /**< setpoint fails PX4's input validity check */
     BF_SIM_ERR_TRACK = -910,      /**< setpoint track malformed */
-    BF_SIM_ERR_AVOIDANCE = -911   /**< the avoidance module rejected its configuration */
+    BF_SIM_ERR_AVOIDANCE = -911,  /**< the avoidance module rejected its configuration */
+    BF_SIM_ERR_LIDAR_DROPOUT = -912, /**< lidar dropout_prob not in [0, 1] */
+    BF_SIM_ERR_LIDAR_LATENCY = -913  /**< lidar latency_us would overflow the link queue at the
+                                          scan rate (latency_us + dt_us > BF_SIM_LIDAR_LINK_QUEUE
+                                          * period_us) */
 } bf_sim_status_t;
 
 /** Why bf_sim_advance() stopped. */
@@ -66,6 +74,7 @@ typedef enum {
 } bf_sim_lidar_convention_t;
 
 #define BF_SIM_LIDAR_RING 16      /**< scans kept for bf_sim_lidar_pop() */
+#define BF_SIM_LIDAR_LINK_QUEUE 16 /**< scans in flight on the lidar -> avoidance link */
 #define BF_SIM_GRAVITY_M_S2 9.80665
 
 /** Log channels, one column each (double). */
@@ -142,6 +151,16 @@ typedef struct {
     int32_t convention;             /**< bf_sim_lidar_convention_t */
     uint8_t sensor_type;            /**< MAV_DISTANCE_SENSOR (0 laser) */
     uint8_t reserved[3];
+    /* lidar -> avoidance link; neither touches the bf_sim_lidar_pop() ring, which holds
+     * every scan as the sensor produced it */
+    float dropout_prob;             /**< each scan message is lost with this probability, [0, 1];
+                                         drawn from an RNG stream of its own (seeded from
+                                         env.seed), so the noise and gusts of a seed do not
+                                         depend on it; 0: no draw at all */
+    uint32_t latency_us;            /**< each scan reaches bf_avoidance_ingest() this long after
+                                         it was taken (at the first physics tick at or after
+                                         that time), us; latency_us + dt_us <=
+                                         BF_SIM_LIDAR_LINK_QUEUE * period_us */
 } bf_sim_lidar_t;
 
 /** Wind, estimator noise, integration step and seed. */
@@ -236,6 +255,8 @@ typedef struct {
     int32_t avoidance_status;       /**< status of the last bf_avoidance_* call */
     uint32_t lidar_scans;           /**< scans produced since init */
     uint32_t lidar_dropped;         /**< scans overwritten in the ring before being popped */
+    uint32_t lidar_lost;            /**< scans lost on the link (dropout_prob) */
+    uint32_t lidar_delivered;       /**< scans handed to bf_avoidance_ingest() */
 } bf_sim_fcu_state_t;
 
 /** The simulation; opaque, caller-allocated with bf_sim_sizeof() bytes (malloc alignment). */
@@ -270,6 +291,9 @@ int32_t bf_sim_advance(bf_sim_t *sim, const bf_sim_track_t *track, uint64_t t_en
 
 int32_t bf_sim_get_state(const bf_sim_t *sim, bf_sim_state_t *state_out);
 int32_t bf_sim_get_fcu_state(const bf_sim_t *sim, bf_sim_fcu_state_t *fcu_out);
+
+/** The avoidance module's report of the last cycle (all zero when flying without the module). */
+int32_t bf_sim_get_avoidance_report(const bf_sim_t *sim, bf_avoidance_report_t *report_out);
 
 /** Oldest unread scan; returns 1 and fills *msg_out, or 0 when none is waiting. */
 int32_t bf_sim_lidar_pop(bf_sim_t *sim, bf_obstacle_msg_t *msg_out);

@@ -11,7 +11,9 @@ typedef enum {
     BF_SIM_ERR_STATE = ...,
     BF_SIM_ERR_SETPOINT = ...,
     BF_SIM_ERR_TRACK = ...,
-    BF_SIM_ERR_AVOIDANCE = ...
+    BF_SIM_ERR_AVOIDANCE = ...,
+    BF_SIM_ERR_LIDAR_DROPOUT = ...,
+    BF_SIM_ERR_LIDAR_LATENCY = ...
 } bf_sim_status_t;
 typedef enum {
     BF_SIM_EXIT_RUNNING = 0,
@@ -23,6 +25,7 @@ typedef enum {
 } bf_sim_exit_t;
 typedef enum { BF_SIM_LIDAR_ORIGINAL = ..., BF_SIM_LIDAR_SPEC = ... } bf_sim_lidar_convention_t;
 #define BF_SIM_LIDAR_RING ...
+#define BF_SIM_LIDAR_LINK_QUEUE ...
 #define BF_SIM_LOG_T_S ...
 #define BF_SIM_LOG_POS_N ...
 #define BF_SIM_LOG_POS_E ...
@@ -116,6 +119,8 @@ typedef struct {
     int32_t convention;
     uint8_t sensor_type;
     uint8_t reserved[3];
+    float dropout_prob;
+    uint32_t latency_us;
 } bf_sim_lidar_t;
 typedef struct {
     float wind_ned_m_s[3];
@@ -180,6 +185,8 @@ typedef struct {
     int32_t avoidance_status;
     uint32_t lidar_scans;
     uint32_t lidar_dropped;
+    uint32_t lidar_lost;
+    uint32_t lidar_delivered;
 } bf_sim_fcu_state_t;
 typedef struct bf_sim bf_sim_t;
 
@@ -194,6 +201,7 @@ int32_t bf_sim_advance(bf_sim_t *sim, const bf_sim_track_t *track, uint64_t t_en
                        int64_t *n_logged_out, int32_t *exit_out);
 int32_t bf_sim_get_state(const bf_sim_t *sim, bf_sim_state_t *state_out);
 int32_t bf_sim_get_fcu_state(const bf_sim_t *sim, bf_sim_fcu_state_t *fcu_out);
+int32_t bf_sim_get_avoidance_report(const bf_sim_t *sim, bf_avoidance_report_t *report_out);
 int32_t bf_sim_lidar_pop(bf_sim_t *sim, bf_obstacle_msg_t *msg_out);
 void bf_sim_roll_pitch(const double body_z_ned[3], double yaw_rad, double *roll_out,
                        double *pitch_out);

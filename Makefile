@@ -15,13 +15,13 @@ CFLAGS_STRICT := -std=c99 -O2 -Wall -Wextra -Wdouble-promotion -Wconversion -Wfl
         fuzz fuzz-smoke campaign
 
 help:
-	@echo "make demo          main job: a short scan sequence through both profiles"
+	@echo "make demo          main job: the Bambi mission over MAVLink on the sample field (out/mission/)"
 	@echo "make test          install everything needed (apt + venv) and run the test suite"
 	@echo "make cross-check   module on emulated Cortex-M4F/M7 vs host, 100k vectors (build/cross/summary.json)"
 	@echo "make bench         latency benchmarks: table on stdout, build/bench/bench.{json,png} (QUICK=1: ~30 s)"
 	@echo "make fuzz          libFuzzer campaign over the C MAVLink path, ASan+UBSan (FUZZ_SECONDS=600)"
 	@echo "make fuzz-smoke    CI smoke: planted-bug self-test, then 60 s campaign + differential"
-	@echo "make campaign      10,000 encounters per profile on a 2-worker Dask LocalCluster (build/campaign/)"
+	@echo "make campaign      full space + 2 envelopes, 10,000 encounters per profile each, 2-worker Dask LocalCluster (build/campaign/)"
 	@echo "make test-fast     run pytest in the existing venv"
 	@echo "make check-native  compile native/ alone, freestanding, gcc and clang, -Werror"
 	@echo "make gen           regenerate the mavgen bindings from mavlink_defs/bambi.xml"
@@ -60,10 +60,13 @@ check-native: gen
 	  echo "native/ clean with $$cc (freestanding, -Werror)"; \
 	done
 
+# ~5 min on 2 cores: the avoidance table, the two simulator scenarios (~15 s), then the whole
+# mission over MAVLink (SITL + companion + scripted ground station at 4x, report in out/mission/)
 demo: install
 	$(VENV)/bin/bambi-fw demo
 	$(VENV)/bin/bambi-fw sim --scenario tracking --out out/sim/tracking
 	$(VENV)/bin/bambi-fw sim --scenario avoidance --out out/sim/avoidance
+	$(VENV)/bin/bambi-fw mission --out out/mission
 
 cross-check: deps-apt install
 	$(VENV)/bin/bambi-fw cross-check --target all --vectors 100000
@@ -71,12 +74,19 @@ cross-check: deps-apt install
 bench: install
 	$(VENV)/bin/bambi-fw bench --json build/bench/bench.json $(if $(QUICK),--quick)
 
-# encounter campaign: resumes if build/campaign/encounter exists (CAMPAIGN_N, CAMPAIGN_SEED)
+# encounter campaigns: the full space, then the two envelopes found in it for the spec profile;
+# each resumes if its directory exists (CAMPAIGN_N, CAMPAIGN_SEED, ENVELOPE_SEED, BENEWAKE_SEED)
 CAMPAIGN_N ?= 10000
 CAMPAIGN_SEED ?= 2026
+ENVELOPE_SEED ?= 2027
+BENEWAKE_SEED ?= 2028
 campaign: install
 	$(VENV)/bin/bambi-fw campaign --scenario encounter --n $(CAMPAIGN_N) --seed $(CAMPAIGN_SEED) \
 	  --scaling 400 --out build/campaign/encounter
+	$(VENV)/bin/bambi-fw campaign --scenario encounter --n $(CAMPAIGN_N) --seed $(ENVELOPE_SEED) \
+	  --space envelope --out build/campaign/envelope
+	$(VENV)/bin/bambi-fw campaign --scenario encounter --n $(CAMPAIGN_N) --seed $(BENEWAKE_SEED) \
+	  --space envelope-benewake --profile spec --out build/campaign/envelope-benewake
 
 FUZZ_SECONDS ?= 600
 fuzz: deps-apt install

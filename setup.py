@@ -44,7 +44,8 @@ setup(
         "dask[distributed]>=2024.1",
     ],
     extras_require={
-        "dev": ["pytest>=7", "hypothesis>=6.80", "ruckig>=0.9", "mavsdk==4.1.0", "pyulog>=1.0"],
+        "dev": ["pytest>=7", "pytest-rerunfailures>=12", "hypothesis>=6.80", "ruckig>=0.9",
+                "mavsdk==4.1.0", "pyulog>=1.0"],
         # real MAVLink clients and the log reader for the SITL (tests, Flight Review)
         "mavlink": ["mavsdk==4.1.0", "pyulog>=1.0"],
     },

@@ -30,8 +30,13 @@ def run(args: argparse.Namespace) -> int:
         return 2
     cfg = McConfig(field_path=Path(args.field) if args.field else None, speed_m_s=args.speed_m_s)
     key = key_from_passphrase(args.signing_passphrase) if args.signing_passphrase else None
+    import signal
+    import threading
+
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())  # end cleanly and still report
     status = run_companion(args.connect, cfg, max_wall_s=args.max_wall_s, signing_key=key,
-                           stop_after_missions=args.missions)
+                           stop_after_missions=args.missions, stop=stop)
     if args.json:
         print(json.dumps(status, default=str), flush=True)
     else:

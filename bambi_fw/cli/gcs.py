@@ -9,10 +9,10 @@ NAME = "gcs"
 HELP = "Send MAV_CMD_BAMBI_START_STOP_MISSION (2720) to the companion and watch the mission (pymavlink)."
 
 
-def add_trigger_arguments(parser: argparse.ArgumentParser) -> None:
+def add_trigger_arguments(parser: argparse.ArgumentParser, defaults: object = None) -> None:
     from bambi_fw.gcs import TriggerParams
 
-    d = TriggerParams()
+    d = defaults if isinstance(defaults, TriggerParams) else TriggerParams()
     parser.add_argument("--takeoff-alt", type=float, default=d.takeoff_alt_m, help="take-off/return altitude, m above home")
     parser.add_argument("--ortho", default=f"{d.ortho_lat_deg},{d.ortho_lon_deg},{d.ortho_alt_amsl_m}",
                         help="orthophoto point LAT,LON,ALT_AMSL")

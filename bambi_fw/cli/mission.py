@@ -14,12 +14,27 @@ HELP = "Fly the Bambi mission through MAVLink (SITL, companion, ground station) 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="out/mission", help="output directory (default out/mission)")
-    parser.add_argument("--speed", type=float, default=10.0, help="SITL time factor (default 10)")
+    parser.add_argument("--speed", type=float, default=4.0,
+                        help="SITL time factor (default 4: COM_OF_LOSS_T = 1 s is 250 ms of wall time, "
+                             "which a loaded 2-core machine keeps)")
     parser.add_argument("--world", default="field-house", help="SITL world (default field-house)")
     parser.add_argument("--field", default=None, help="field boundary file (default the sample field)")
-    add_trigger_arguments(parser)
+    add_trigger_arguments(parser, demo_trigger())
     parser.add_argument("--timeout", type=float, default=900.0, help="wall-clock bound, s")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+
+def demo_trigger() -> object:
+    """The demo's 2720 parameters: coverage at DEMO_SCAN_ALT_M (30 m AGL, 11 lanes over the
+    sample field), orthophoto point above home at that altitude, take-off and return at 2.5 m
+    (PX4's MIS_TAKEOFF_ALT), below house_1's walls, which stand beside the return leg in the
+    field-house world."""
+    from bambi_fw.gcs import TriggerParams
+    from bambi_fw.mavlink.sitl import DEFAULT_HOME
+    from bambi_fw.mavlink.sitl_worlds import DEMO_SCAN_ALT_M
+
+    return TriggerParams(takeoff_alt_m=2.5, ortho_lat_deg=DEFAULT_HOME[0], ortho_lon_deg=DEFAULT_HOME[1],
+                         ortho_alt_amsl_m=DEFAULT_HOME[2] + DEMO_SCAN_ALT_M, scan_alt_m=DEMO_SCAN_ALT_M)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -72,6 +72,7 @@ def run(args: argparse.Namespace) -> int:
            "realtime_factor": stats.realtime_factor, "setpoints_accepted": stats.setpoints_accepted,
            "setpoints_rejected": stats.setpoints_rejected, "offboard_failsafes": stats.offboard_failsafes,
            "min_clearance_m": stats.min_clearance_m, "min_lidar_m": stats.min_lidar_m,
+           "pacing_slips": stats.pacing_slips, "slipped_wall_s": stats.slipped_wall_s,
            "signing": sitl.signing.stats.as_dict(), "commands": stats.commands}
     if args.json:
         print(json.dumps(out, default=str), flush=True)

@@ -6,7 +6,8 @@ REACHED_HOME, FAILED. Fixes against the original:
 * setpoint 0 is sent (FLYING starts at index 0);
 * OFFBOARD requests are bounded (``max_offboard_tries``);
 * progress check: the trajectory clock pauses while the vehicle is more than
-  ``max_lag_m`` behind the setpoint, and resumes once it is within ``resume_lag_m``;
+  ``max_lag_m`` behind the setpoint (along the track; see lag_m()), and resumes once it is
+  within ``resume_lag_m``;
 * HOVERING is implemented: hover() holds the current position, resume() continues;
 * OFFBOARD loss (the autopilot left OFFBOARD, e.g. its failsafe) -> HOVERING with bounded
   re-requests of OFFBOARD, then FAILED;
@@ -55,6 +56,7 @@ class FcConfig:
     max_lag_m: float = 3.0
     resume_lag_m: float = 1.0
     max_pause_s: float = 15.0         #: paused longer than this in one go -> FAILED (no progress)
+    max_offset_m: float = 10.0        #: beyond this distance from the setpoint, any offset is lag
 
 
 class FlightController:
@@ -188,7 +190,7 @@ class FlightController:
     def _fly(self, dt: float) -> None:
         tr = self.traj
         assert tr is not None
-        lag = float(np.linalg.norm(self.link.state.pos_ned - tr.pos_ned[self.index]))
+        lag = self.lag_m()
         if lag > self.cfg.max_lag_m or (self._paused_now and lag > self.cfg.resume_lag_m):
             if not self._paused_now:
                 self._pause_start = self.link.state.t_s
@@ -208,6 +210,23 @@ class FlightController:
 
     _paused_now = False
     _pause_start = 0.0
+
+    def lag_m(self) -> float:
+        """How far the vehicle is behind the current setpoint, m: the along-track part of
+        (setpoint - position) where the trajectory moves (> 0.3 m/s), else the 3-D distance.
+        A sideways offset, e.g. the avoidance pushing the vehicle away from a wall, is not
+        lag: pausing the clock there would hold the setpoint at the wall, and the vehicle in
+        the balance of the position controller against the module. An offset beyond
+        max_offset_m counts as lag whatever its direction."""
+        tr = self.traj
+        assert tr is not None
+        d = tr.pos_ned[self.index] - self.link.state.pos_ned
+        dist = float(np.linalg.norm(d))
+        v = np.asarray(tr.vel_ned[self.index], float)
+        speed = float(np.linalg.norm(v))
+        if speed < 0.3 or dist > self.cfg.max_offset_m:
+            return dist
+        return float(np.dot(d, v / speed))
 
     def status(self) -> dict[str, Any]:
         n = len(self.traj) if self.traj is not None else 0

@@ -53,6 +53,22 @@ class McState(enum.Enum):
     WAITING_FOR_RESET = "WAITING_FOR_RESET"
 
 
+_STATES = list(McState)
+
+
+def encode_companion_mode(state: McState, missions_completed: int) -> int:
+    """The companion's HEARTBEAT custom_mode: bits 0-7 = 1 + index of the state in McState,
+    bits 8-23 = completed missions. A periodic, redundant copy of the BB_<STATE> STATUSTEXTs
+    (one lost STATUSTEXT on UDP must not hide a state from the ground station)."""
+    return (_STATES.index(state) + 1) | ((int(missions_completed) & 0xFFFF) << 8)
+
+
+def decode_companion_mode(custom_mode: int) -> tuple[McState | None, int]:
+    """(state, completed missions) from a companion HEARTBEAT custom_mode (state None if 0/unknown)."""
+    i = (int(custom_mode) & 0xFF) - 1
+    return (_STATES[i] if 0 <= i < len(_STATES) else None), (int(custom_mode) >> 8) & 0xFFFF
+
+
 ABORT_TO_RTL = {McState.CHANGING_TO_AUTO_MODE, McState.STARTING_PHOTO_MISSION,
                 McState.REACHING_MISSION_START_POINT, McState.TAKING_ORTHO_PHOTO,
                 McState.GENERATING_BOUNDARY, McState.COVERAGE_PATH_PLANNING,
@@ -90,6 +106,9 @@ class McConfig:
     max_arming_tries: int = 5
     auto_mode_delay_s: float = 2.0
     obstacle_stale_s: float = 0.5
+    #: the return leg reaches the returning altitude this far (horizontally, m) before home and
+    #: flies the rest level; the descent from the scanning altitude spreads over the leg before
+    low_return_leg_m: float = 60.0
     fc: FcConfig = field(default_factory=FcConfig)
 
 
@@ -120,6 +139,8 @@ class MissionController:
         self._t_state = self.link.state.t_s
         self.history.append((self._t_state, s.value))
         self.link.statustext(M.MAV_SEVERITY_INFO, f"BB_{s.value}-{note}"[:50])
+        self.link.heartbeat_custom_mode = encode_companion_mode(s, self.missions_completed)
+        self.link.heartbeat_now()
 
     def _info(self, text: str, severity: int = M.MAV_SEVERITY_INFO) -> None:
         self.link.statustext(severity, text[:50])
@@ -207,7 +228,7 @@ class MissionController:
             elif self._cmd is not None and self._cmd.done and not self._cmd.accepted:
                 self._refused("AUTO.MISSION refused")
         elif s is McState.REACHING_MISSION_START_POINT:
-            if st.mission_reached >= 0:
+            if st.mission_reached >= 0 or self._at_ortho_point():
                 self._go(McState.TAKING_ORTHO_PHOTO, "stub: boundary from file")
             elif st.mode not in (pm.MISSION, None):
                 self._refused(f"left AUTO.MISSION ({st.mode.name if st.mode else '?'})")
@@ -234,6 +255,18 @@ class MissionController:
                     self._go(McState.READY, "mission complete")
                 else:
                     self._go(McState.READY, "on ground")
+
+    def _at_ortho_point(self, radius_m: float = 1.0, speed_m_s: float = 0.3) -> bool:
+        """At rest within radius_m of the orthophoto point: MISSION_ITEM_REACHED is sent once,
+        and a lossy link may drop it."""
+        st = self.link.state
+        tr = self.trigger
+        if tr is None or st.origin is None or st.mode != pm.MISSION or not np.all(np.isfinite(st.pos_ned)):
+            return False
+        from bambi_fw.geo import LocalTangentPlane
+
+        goal = LocalTangentPlane(*st.origin).to_ned(tr.ortho_lat_deg, tr.ortho_lon_deg, tr.ortho_alt_amsl_m)[0]
+        return bool(np.linalg.norm(st.pos_ned - goal) < radius_m and np.linalg.norm(st.vel_ned) < speed_m_s)
 
     def _refused(self, why: str) -> None:
         self._info(f"BB {why}", M.MAV_SEVERITY_ERROR)
@@ -307,7 +340,7 @@ class MissionController:
             home_ned = LocalTangentPlane(*st.origin).to_ned(st.home[0], st.home[1], st.home[2])[0]
         body = wps[1:-1]
         ret = np.array([home_ned[0], home_ned[1], home_ned[2] - tr.takeoff_alt_m])
-        path = np.vstack([st.pos_ned, body, ret])
+        path = np.vstack([st.pos_ned, body, return_leg(body[-1], ret, self.cfg.low_return_leg_m)])
         keep = np.ones(len(path), bool)
         keep[1:] = np.linalg.norm(np.diff(path, axis=0), axis=1) > 0.05
         path = path[keep]
@@ -327,6 +360,20 @@ class MissionController:
                 "history": self.history}
 
 
+def return_leg(last_ned: np.ndarray, home_ned: np.ndarray, low_leg_m: float) -> np.ndarray:
+    """Waypoints of the return leg (NED m) from the last lane end to ``home_ned`` (at the
+    returning altitude): a straight line that reaches the returning altitude ``low_leg_m``
+    (horizontal) before home, so that the last part of the leg is level and low."""
+    last = np.asarray(last_ned, float)
+    home = np.asarray(home_ned, float)
+    d = home[:2] - last[:2]
+    dist = float(np.hypot(*d))
+    if dist <= low_leg_m + 1.0 or abs(last[2] - home[2]) < 0.05:
+        return home[None, :]
+    knee = np.array([*(home[:2] - d / dist * low_leg_m), home[2]])
+    return np.vstack([knee, home])
+
+
 def _drag_per_s() -> float:
     from bambi_fw.sim import VehicleParams
 
@@ -334,14 +381,16 @@ def _drag_per_s() -> float:
 
 
 def run_companion(url: str, cfg: McConfig | None = None, max_wall_s: float | None = None,
-                  signing_key: bytes | None = None, stop_after_missions: int | None = None) -> dict[str, Any]:
-    """Run the companion until max_wall_s or stop_after_missions completed missions; returns status()."""
+                  signing_key: bytes | None = None, stop_after_missions: int | None = None,
+                  stop: Any = None) -> dict[str, Any]:
+    """Run the companion until max_wall_s, stop_after_missions completed missions or ``stop``
+    (a threading.Event) is set; returns status()."""
     link = VehicleLink(url, signing_key=signing_key)
     mc = MissionController(link, cfg)
     t0 = time.monotonic()
     last_t = -1.0
     try:
-        while max_wall_s is None or time.monotonic() - t0 < max_wall_s:
+        while (max_wall_s is None or time.monotonic() - t0 < max_wall_s) and not (stop is not None and stop.is_set()):
             link.poll(0.01)
             if link.state.t_s != last_t:  # one tick per autopilot time step
                 last_t = link.state.t_s

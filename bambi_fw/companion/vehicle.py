@@ -87,6 +87,10 @@ class VehicleLink:
                                                autoreconnect=True)
         self.conn.mav = M.MAVLink(self.conn, srcSystem=system_id, srcComponent=component_id)
         self.conn.mav.robust_parsing = True
+        from bambi_fw.mavlink.link import enlarge_rcvbuf
+
+        if hasattr(self.conn, "port"):
+            enlarge_rcvbuf(self.conn.port)
         if signing_key is not None:
             from bambi_fw.mavlink.signing import signing_timestamp_now
 
@@ -100,6 +104,9 @@ class VehicleLink:
         self._upload: dict[str, Any] | None = None
         self.upload_result: int | None = None
         self.statustexts: list[tuple[float, str]] = []
+        #: custom_mode of our HEARTBEAT (the mission controller puts its state there, see
+        #: mission_controller.encode_companion_mode); 0 = none
+        self.heartbeat_custom_mode = 0
 
     def close(self) -> None:
         self.conn.close()
@@ -178,7 +185,9 @@ class VehicleLink:
         now = time.monotonic()
         if now - self._hb_wall >= 1.0:
             self._hb_wall = now
-            self.mav.heartbeat_send(M.MAV_TYPE_ONBOARD_CONTROLLER, M.MAV_AUTOPILOT_INVALID, 0, 0, M.MAV_STATE_ACTIVE)
+            cm = int(self.heartbeat_custom_mode)
+            self.mav.heartbeat_send(M.MAV_TYPE_ONBOARD_CONTROLLER, M.MAV_AUTOPILOT_INVALID,
+                                    pm.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED if cm else 0, cm, M.MAV_STATE_ACTIVE)
         for c in self.commands:
             if c.result is None and c.sent < c.tries and now - c.t_sent > c.timeout_s:
                 p = list(c.params) + [0.0] * (7 - len(c.params))
@@ -194,6 +203,10 @@ class VehicleLink:
                 self._upload["tries"] += 1
                 self._upload["t"] = now
                 self.mav.mission_count_send(*self.target, len(self._upload["items"]), 0)
+
+    def heartbeat_now(self) -> None:
+        """Send our HEARTBEAT at the next service (e.g. after a state change)."""
+        self._hb_wall = -math.inf
 
     @property
     def link_alive(self) -> bool:

@@ -1,6 +1,7 @@
 """Ground station script: MAV_CMD_BAMBI_START_STOP_MISSION (2720) to the companion, then watch.
 
-It records, from the wire only: the COMMAND_ACK, the companion's BB_<state> STATUSTEXTs, the
+It records, from the wire only: the COMMAND_ACK, the companion's BB_<state> STATUSTEXTs (and the
+same state, redundantly, from the companion's HEARTBEAT custom_mode), the
 autopilot's modes and landed state, LOCAL_POSITION_NED against POSITION_TARGET_LOCAL_NED (the
 setpoint the autopilot is tracking, NED m) and the nearest valid OBSTACLE_DISTANCE reading.
 Every wait has a wall-clock deadline.
@@ -16,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from bambi_fw.companion.mission_controller import McState, decode_companion_mode
 from bambi_fw.companion.vehicle import COMPANION_COMPONENT_ID
 from bambi_fw.mavlink import px4_modes as pm
 from bambi_fw.mavlink.dialect import dialect
@@ -57,6 +59,8 @@ class GcsResult:
     t_first_s: float = math.nan
     t_last_s: float = math.nan
     abort_ack: int | None = None
+    #: the companion's state from its HEARTBEAT custom_mode: (autopilot time s, state, missions)
+    companion_heartbeats: list[tuple[float, str, int]] = field(default_factory=list)
 
     @property
     def realtime_factor(self) -> float:
@@ -69,7 +73,10 @@ class GcsResult:
 
     def tracking(self, start_state: str = "COVERAGE_FLIGHT", end_state: str = "LANDING") -> dict[str, float]:
         """2D |p - p_sp| (eq. 2.8) over the window, from LOCAL_POSITION_NED vs POSITION_TARGET_LOCAL_NED."""
-        t0, t1 = self.window(start_state, end_state)
+        return self.tracking_between(*self.window(start_state, end_state))
+
+    def tracking_between(self, t0: float, t1: float) -> dict[str, float]:
+        """2D |p - p_sp| (eq. 2.8, m) over autopilot time [t0, t1] s, as received on the wire."""
         a = np.array(self.track) if self.track else np.zeros((0, 7))
         sel = (a[:, 0] >= t0) & (a[:, 0] <= t1) if a.size else np.zeros(0, bool)
         if not sel.any():
@@ -84,6 +91,7 @@ class GcsResult:
                 "min_obstacle_m": self.min_obstacle_m if math.isfinite(self.min_obstacle_m) else None,
                 "obstacle_messages": self.obstacle_messages, "tracking": self.tracking(),
                 "realtime_factor": self.realtime_factor, "wall_s": self.wall_s, "abort_ack": self.abort_ack,
+                "companion_heartbeats": self.companion_heartbeats,
                 "statustexts": [(t, sys, sev, txt) for t, sys, sev, txt in self.statustexts]}
 
 
@@ -95,6 +103,10 @@ def connect(url: str, system_id: int = 255, component_id: int = 190, signing_key
     c = mavutil.mavlink_connection(url, source_system=system_id, source_component=component_id)
     c.mav = M.MAVLink(c, srcSystem=system_id, srcComponent=component_id)
     c.mav.robust_parsing = True
+    from bambi_fw.mavlink.link import enlarge_rcvbuf
+
+    if hasattr(c, "port"):
+        enlarge_rcvbuf(c.port)
     if signing_key is not None:
         from bambi_fw.mavlink.signing import signing_timestamp_now
 
@@ -120,6 +132,8 @@ def run_ground_station(url: str, trigger: TriggerParams | None = None, timeout_s
     pos_sp: tuple[float, float, float] | None = None
     aborted = False
     finished = False
+    missions0: int | None = None
+    busy_seen = False
     t_fcu = 0.0
     try:
         while time.monotonic() < deadline:
@@ -148,6 +162,19 @@ def run_ground_station(url: str, trigger: TriggerParams | None = None, timeout_s
             if t == "HEARTBEAT":
                 if src == (1, COMPANION_COMPONENT_ID):
                     companion_seen = True
+                    hb_state, missions = decode_companion_mode(msg.custom_mode)
+                    if hb_state is not None:
+                        if missions0 is None:
+                            missions0 = missions
+                        last = res.companion_heartbeats[-1] if res.companion_heartbeats else None
+                        if last is None or last[1:] != (hb_state.value, missions):
+                            res.companion_heartbeats.append((t_fcu, hb_state.value, missions))
+                        if hb_state is not McState.READY:
+                            busy_seen = True
+                        elif busy_seen and res.ack_result == M.MAV_RESULT_ACCEPTED and not finished:
+                            # the mission ended even if its BB_READY STATUSTEXT was lost
+                            res.completed = missions > missions0
+                            finished = True
                 elif src == (1, 1):
                     armed = bool(msg.base_mode & pm.MAV_MODE_FLAG_SAFETY_ARMED)
                     try:
@@ -180,7 +207,7 @@ def run_ground_station(url: str, trigger: TriggerParams | None = None, timeout_s
                         aborted = True
                         c.mav.command_long_send(1, COMPANION_COMPONENT_ID, M.MAV_CMD_BAMBI_START_STOP_MISSION,
                                                 0, *trigger.params(False))
-                    if state == "READY" and any(st == "ARMING" for _, st in res.states):
+                    if state == "READY" and any(st == "ARMING" for _, st in res.states) and not finished:
                         res.completed = "mission complete" in text
                         finished = True
             elif t == "EXTENDED_SYS_STATE" and src == (1, 1):

@@ -29,6 +29,17 @@ from bambi_fw.mavlink.signing import (
 )
 
 MAX_PEERS = 16
+#: receive buffer asked for on every UDP socket (the kernel caps it at net.core.rmem_max): a
+#: peer that is descheduled for a while on a loaded machine must not lose datagrams
+RCVBUF_BYTES = 1 << 20
+
+
+def enlarge_rcvbuf(sock: socket.socket, size: int = RCVBUF_BYTES) -> None:
+    """Ask for a larger SO_RCVBUF (best effort)."""
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, size)
+    except OSError:
+        pass
 
 
 def parse_url(url: str) -> tuple[str, str, int]:
@@ -116,6 +127,7 @@ class UdpEndpoint:
         self.signing = signing or SigningPolicy(None)
         self._dialect = dialect()
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        enlarge_rcvbuf(self.sock)
         self.peers: list[tuple[str, int]] = []
         if kind == "udpin":
             self.sock.bind((host, port))

@@ -178,6 +178,9 @@ class SitlStats:
     exit: str = "RUNNING"
     min_clearance_m: float = math.inf
     min_lidar_m: float = math.inf
+    pacing_slips: int = 0          #: times the loop fell behind its pace and re-anchored
+    slipped_wall_s: float = 0.0    #: wall time given up by those re-anchorings, s
+    lidar_outage_scans: int = 0    #: scans withheld by inject_lidar_outage()
 
     @property
     def realtime_factor(self) -> float:
@@ -221,6 +224,10 @@ class _MissionItem:
 
 class Sitl:
     """The PX4-like MAVLink endpoint around the simulator. Use run() or start()/stop()."""
+
+    #: largest backlog (simulated s) the loop runs at full speed to catch up; beyond it the
+    #: pace slips (see run())
+    max_catchup_sim_s: float = 0.1
 
     def __init__(self, cfg: SitlConfig, sim_params: SimParams | None = None) -> None:
         self.cfg = cfg
@@ -311,6 +318,11 @@ class Sitl:
         cfg = self.cfg
         wall0 = time.perf_counter()
         t0 = self.t_s
+        # pacing anchor: tick k is due at wall_anchor + (t - t_anchor) / speed. When the loop
+        # falls behind by more than max_catchup_sim_s (it was descheduled, or the machine is
+        # too slow), the anchor moves instead of running the backlog in a burst: a burst would
+        # compress simulated time, and so COM_OF_LOSS_T, far below its wall-clock share.
+        wall_anchor, t_anchor = 0.0, self.t_s
         try:
             while not self._stop:
                 wall = time.perf_counter() - wall0
@@ -320,7 +332,13 @@ class Sitl:
                 if cfg.max_sim_s is not None and self.t_s - t0 >= cfg.max_sim_s:
                     self.stats.exit = "MAX_SIM"
                     break
-                due = (self.t_s - t0 + cfg.tick_s) / cfg.speed
+                due = wall_anchor + (self.t_s - t_anchor + cfg.tick_s) / cfg.speed
+                late = wall - due
+                if late > self.max_catchup_sim_s / cfg.speed:
+                    self.stats.pacing_slips += 1
+                    self.stats.slipped_wall_s += late
+                    wall_anchor, t_anchor = wall, self.t_s
+                    due = wall_anchor + cfg.tick_s / cfg.speed
                 while True:  # serve the link until this tick is due (real-time pacing)
                     self._handle_all(self.link.poll())
                     left = due - (time.perf_counter() - wall0)
@@ -941,11 +959,28 @@ class Sitl:
         self._send(M.MAVLink_gps_global_origin_message(int(round(lat * 1e7)), int(round(lon * 1e7)),
                                                        int(round(alt * 1000)), int(self.t_s * 1e6)))
 
+    def inject_lidar_outage(self, duration_s: float) -> None:
+        """Fault injection: the lidar driver publishes nothing for ``duration_s`` of simulated time
+        from now, so no OBSTACLE_DISTANCE goes out and the module whose state
+        COLLISION_AVOIDANCE_STATUS reports sees no scan (it goes STALE after its timeout_s).
+        The simulator's in-loop copy of the module keeps its scans (a Simulator's lidar cannot
+        be switched off mid-run), so this exercises detection and reporting, not the flight
+        without avoidance."""
+        if not (math.isfinite(duration_s) and duration_s >= 0):
+            raise ValueError(f"duration_s: must be finite and >= 0, got {duration_s}")
+        self._lidar_outage_until = self.t_s + duration_s
+
+    _lidar_outage_until = -math.inf
+
     def _lidar_out(self) -> None:
         if self.sim is None:
             return
         st = self.sim.state
-        for m in self.sim.lidar_messages():
+        msgs = self.sim.lidar_messages()
+        if self.t_s < self._lidar_outage_until:
+            self.stats.lidar_outage_scans += len(msgs)
+            return
+        for m in msgs:
             t_us = int(round(self._sim_t0 * 1e6)) + int(m.time_usec)
             wire = dataclasses.replace(m, time_usec=t_us)
             self._shadow.ingest(m, st.yaw_rad, int(m.time_usec))

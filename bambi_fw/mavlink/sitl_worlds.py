@@ -2,10 +2,12 @@
 
 ``field-house``: the thesis's house_1 (same boxes as ``house_world``) moved sideways from its
 Gazebo pose so that its nearest wall is ``clearance_m`` from the return leg of the sample-field
-mission (last lane end -> home, planned as the companion plans it: camera at 10 m AGL, arc
-turns, origin at the SITL home). In the Gazebo pose the house sits on that leg (3 m from the
-line), where a purely reactive module cannot get past it; beside it, the lidar sees the walls
-and the module pushes the vehicle away while it passes at the return altitude.
+mission (last lane end -> home, planned as the companion plans it: camera at ``scan_alt_m``
+AGL, arc turns, origin at the SITL home). In the Gazebo pose the house sits on that leg (its
+centre 5 m from the line), where a purely reactive module cannot get past it; beside it, with
+the leg flown low (the companion reaches the returning altitude, below the 3.5 m walls, 60 m
+before home; the house is 8-22 m from home), the lidar sees the walls and the module pushes
+the vehicle away while it passes.
 """
 
 from __future__ import annotations
@@ -18,15 +20,20 @@ from shapely.geometry import LineString, Polygon
 from bambi_fw.sim import Box, World, house_world
 
 DEFAULT_HOME = (46.452895, 11.490920, 1445.0)
+#: scanning altitude of the demo mission (m AGL): 11 lanes over the sample field
+DEMO_SCAN_ALT_M = 30.0
+#: planned distance from the demo's return leg to house_1's nearest wall, m
+DEMO_CLEARANCE_M = 2.0
 
 
 @functools.lru_cache(maxsize=4)
-def field_house_world(clearance_m: float = 3.0) -> World:
-    """house_1 beside the sample-field mission's return leg, nearest wall ``clearance_m`` away (m)."""
+def field_house_world(clearance_m: float = DEMO_CLEARANCE_M, scan_alt_m: float = DEMO_SCAN_ALT_M) -> World:
+    """house_1 beside the sample-field mission's return leg (coverage at ``scan_alt_m`` m AGL),
+    nearest wall ``clearance_m`` (m, horizontal) from the leg's line."""
     from bambi_fw.coverage import Camera, load_sample_field, plan_coverage
     from bambi_fw.geo import LocalTangentPlane
 
-    path = plan_coverage(load_sample_field(), Camera(altitude_agl_m=10.0),
+    path = plan_coverage(load_sample_field(), Camera(altitude_agl_m=scan_alt_m),
                          origin=LocalTangentPlane(*DEFAULT_HOME), turn="arc")
     last = np.asarray(path.waypoints_ned[-2, :2], float)
     leg = LineString([(last[1], last[0]), (0.0, 0.0)])  # (east, north)
@@ -51,5 +58,6 @@ def field_house_world(clearance_m: float = 3.0) -> World:
                       b.half_extent_m, b.yaw_rad, b.name) for b in base.boxes)
     notes = dict(base.notes)
     notes.update({"shift_ned_m": (float(n[0] * shift), float(n[1] * shift)), "clearance_to_leg_m": clearance_m,
+                  "scan_alt_m": scan_alt_m,
                   "return_leg_ned_m": ((float(last[0]), float(last[1])), (0.0, 0.0))})
     return World(boxes=boxes, ground=True, name="field-house", notes=notes)

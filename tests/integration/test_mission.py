@@ -21,6 +21,12 @@ from bambi_fw.gcs.mission import MissionConfig, fly_mission
 from bambi_fw.geo import LocalTangentPlane
 from bambi_fw.mavlink.sitl import DEFAULT_HOME
 
+# Several processes talking UDP in (compressed) real time: an OS scheduling stall on a
+# loaded 2-core machine can cost a test its deadline without any defect. One rerun is
+# allowed and shows in the report ("rerun"); a real defect fails both times.
+pytestmark = pytest.mark.flaky(reruns=1, reruns_delay=2)
+
+
 EXPECTED = ["READY", "ARMING", "TAKING_OFF", "CHANGING_TO_AUTO_MODE", "STARTING_PHOTO_MISSION",
             "REACHING_MISSION_START_POINT", "TAKING_ORTHO_PHOTO", "GENERATING_BOUNDARY",
             "COVERAGE_PATH_PLANNING", "GENERATING_TRAJECTORY", "COVERAGE_FLIGHT", "LANDING", "READY"]

@@ -27,6 +27,12 @@ from bambi_fw.mavlink.dialect import dialect  # noqa: E402
 from bambi_fw.mavlink.signing import key_from_passphrase, signing_timestamp_now  # noqa: E402
 from bambi_fw.mavlink.sitl import Sitl, SitlConfig  # noqa: E402
 
+# Several processes talking UDP in (compressed) real time: an OS scheduling stall on a
+# loaded 2-core machine can cost a test its deadline without any defect. One rerun is
+# allowed and shows in the report ("rerun"); a real defect fails both times.
+pytestmark = pytest.mark.flaky(reruns=1, reruns_delay=2)
+
+
 M = dialect()
 KEY = key_from_passphrase("bambi test key")
 

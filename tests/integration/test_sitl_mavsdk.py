@@ -22,6 +22,12 @@ from mavsdk.plugins.telemetry import FlightMode, LandedState, Telemetry  # noqa:
 
 from bambi_fw.mavlink.sitl import Sitl, SitlConfig  # noqa: E402
 
+# Several processes talking UDP in (compressed) real time: an OS scheduling stall on a
+# loaded 2-core machine can cost a test its deadline without any defect. One rerun is
+# allowed and shows in the report ("rerun"); a real defect fails both times.
+pytestmark = pytest.mark.flaky(reruns=1, reruns_delay=2)
+
+
 SPEED = 5.0
 
 

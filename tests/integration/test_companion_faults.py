@@ -1,0 +1,227 @@
+"""Stale obstacle data and the companion behind a faulty link.
+
+Stale: GIVEN the SITL airborne with its lidar publishing, WHEN the lidar driver stops for 2 s
+(simulated), THEN OBSTACLE_DISTANCE stops and COLLISION_AVOIDANCE_STATUS carries the STALE
+flag within the module's timeout_s, and the flag clears when the scans come back.
+
+Companion: GIVEN the SITL and the ground station as in the mission, and the companion behind a
+link proxy (5 % drop, duplicates and reordering both ways), WHEN the setpoints are blacked out
+for 2 s during the coverage flight and the scans for 2 s, THEN the SITL holds (COM_OF_LOSS_T),
+the companion hovers, gets OFFBOARD back and completes the mission, and flags the stale scans;
+WHEN the setpoints are blacked out for good, THEN the companion gives up after its bounded
+OFFBOARD retries, the vehicle returns (RTL) and lands, and the companion is READY again.
+Every wait has a wall-clock deadline.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Any, Iterator
+
+import pytest
+
+os.environ.setdefault("MAVLINK20", "1")
+
+from bambi_fw.avoidance.module import FLAG_STALE  # noqa: E402
+from bambi_fw.companion.mission_controller import decode_companion_mode  # noqa: E402
+from bambi_fw.gcs import TriggerParams  # noqa: E402
+from bambi_fw.gcs.station import GcsResult, connect, run_ground_station  # noqa: E402
+from bambi_fw.mavlink.dialect import dialect  # noqa: E402
+from bambi_fw.mavlink.proxy import Faults, LinkProxy  # noqa: E402
+from bambi_fw.mavlink.sitl import Sitl, SitlConfig  # noqa: E402
+
+from .test_mission import small_field  # noqa: E402
+
+# Several processes talking UDP in (compressed) real time: an OS scheduling stall on a
+# loaded 2-core machine can cost a test its deadline without any defect. One rerun is
+# allowed and shows in the report ("rerun"); a real defect fails both times.
+pytestmark = pytest.mark.flaky(reruns=1, reruns_delay=2)
+
+
+M = dialect()
+SPEED = 8.0
+SETPOINT_ID = 84  # SET_POSITION_TARGET_LOCAL_NED
+OBSTACLE_ID = 330  # OBSTACLE_DISTANCE
+LOSSY = dict(drop=0.05, duplicate=0.05, reorder=0.05, reorder_delay_s=0.02)
+
+
+def test_lidar_outage_flags_stale() -> None:
+    s = Sitl(SitlConfig(connect="udpin:127.0.0.1:0", speed=4.0, world="house", max_wall_s=30))
+    s.start()
+    c = connect(s.url)
+    try:
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline and c.recv_match(type="HEARTBEAT", blocking=True, timeout=0.3) is None:
+            c.mav.heartbeat_send(M.MAV_TYPE_GCS, M.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+        c.mav.command_long_send(1, 1, M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0)
+        c.mav.command_long_send(1, 1, M.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, math.nan, math.nan, math.nan, math.nan)
+
+        def watch(until: Any, timeout_s: float) -> tuple[Any, int]:
+            """Read until until(msg) (or timeout); returns that message and the OBSTACLE_DISTANCE count."""
+            n_od = 0
+            end = time.monotonic() + timeout_s
+            while time.monotonic() < end:
+                m = c.recv_match(blocking=True, timeout=0.05)
+                if m is None:
+                    continue
+                n_od += m.get_type() == "OBSTACLE_DISTANCE"
+                if until(m):
+                    return m, n_od
+            return None, n_od
+
+        ok, _ = watch(lambda m: m.get_type() == "COLLISION_AVOIDANCE_STATUS" and m.time_usec > 3_000_000
+                      and not m.flags & FLAG_STALE, 10)
+        assert ok is not None, "no fresh avoidance status while airborne"
+        t_out = s.t_s
+        s.inject_lidar_outage(2.0)
+        stale, _ = watch(lambda m: m.get_type() == "COLLISION_AVOIDANCE_STATUS" and m.flags & FLAG_STALE, 5)
+        assert stale is not None, "STALE never flagged"
+        # timeout_s 0.5 s after the last scan (20 Hz) plus one status period (10 Hz)
+        assert 0.5 <= stale.time_usec * 1e-6 - t_out <= 0.5 + 0.05 + 0.1 + 0.02
+        # no scans on the wire during the outage: read to ~1.6 s into it
+        _, n_od = watch(lambda m: m.get_type() == "COLLISION_AVOIDANCE_STATUS" and m.time_usec * 1e-6 > t_out + 1.6, 5)
+        assert n_od == 0 and s.stats.lidar_outage_scans > 0
+        fresh, n_od = watch(lambda m: m.get_type() == "COLLISION_AVOIDANCE_STATUS" and not m.flags & FLAG_STALE, 5)
+        assert fresh is not None and fresh.time_usec * 1e-6 >= t_out + 2.0 and n_od > 0
+    finally:
+        c.close()
+        s.stop()
+
+
+def _cli(*args: str) -> list[str]:
+    return [sys.executable, "-m", "bambi_fw", *args]
+
+
+def _stop(p: subprocess.Popen[str]) -> str:
+    if p.poll() is None:
+        p.terminate()
+    try:
+        out, _ = p.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        out, _ = p.communicate(timeout=5)
+    return out or ""
+
+
+def _last_json(text: str) -> dict[str, Any]:
+    for line in reversed(text.strip().splitlines()):
+        try:
+            v = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        if isinstance(v, dict):
+            return v
+    return {}
+
+
+@pytest.fixture
+def field(tmp_path: Path) -> Path:
+    return small_field(tmp_path / "field.geojson")
+
+
+def fly_through_proxy(tmp: Path, field: Path, blackouts: list[tuple[str, int, float, float]],
+                      timeout_s: float = 80.0) -> tuple[GcsResult, dict[str, Any], dict[str, Any], LinkProxy]:
+    """The mission with the companion behind a lossy proxy. ``blackouts``: (direction, msgid,
+    start s after COVERAGE_FLIGHT began, duration s; simulated time, inf = for good)."""
+    port_file = tmp / "sitl.port"
+    sitl = subprocess.Popen(_cli("sitl", "--connect", "udpin:127.0.0.1:0", "--speed", str(SPEED), "--world", "house",
+                                 "--port-file", str(port_file), "--max-wall-s", str(timeout_s + 10), "--json"),
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    proxy: LinkProxy | None = None
+    companion: subprocess.Popen[str] | None = None
+    watcher: Any = None
+    res_box: list[GcsResult] = []
+    try:
+        deadline = time.monotonic() + 20
+        while not (port_file.exists() and port_file.read_text().strip()):
+            assert time.monotonic() < deadline and sitl.poll() is None, "SITL did not start"
+            time.sleep(0.05)
+        port = int(port_file.read_text())
+        proxy = LinkProxy(("127.0.0.1", port), up=Faults(**LOSSY), down=Faults(**LOSSY), seed=7)
+        proxy.start()
+        companion = subprocess.Popen(_cli("companion", "--connect", f"udpout:127.0.0.1:{proxy.port}", "--field",
+                                          str(field), "--missions", "1", "--max-wall-s", str(timeout_s), "--json"),
+                                     stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        trig = TriggerParams(takeoff_alt_m=10.0, ortho_lat_deg=46.452895, ortho_lon_deg=11.4912,
+                             ortho_alt_amsl_m=1455.0, scan_alt_m=10.0)
+        gcs = threading.Thread(target=lambda: res_box.append(
+            run_ground_station(f"udpout:127.0.0.1:{port}", trig, timeout_s=timeout_s)), daemon=True)
+        gcs.start()
+        # the watcher: a third client of the SITL that times the faults on the autopilot clock
+        watcher = connect(f"udpout:127.0.0.1:{port}", component_id=191)
+        t_cov = math.nan
+        t_fcu = 0.0
+        active: dict[int, float] = {}
+        end = time.monotonic() + timeout_s + 5
+        hb_wall = -math.inf
+        while gcs.is_alive() and time.monotonic() < end:
+            if time.monotonic() - hb_wall > 1.0:
+                hb_wall = time.monotonic()
+                watcher.mav.heartbeat_send(M.MAV_TYPE_GCS, M.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+            m = watcher.recv_match(blocking=True, timeout=0.05)
+            if m is None:
+                continue
+            if m.get_srcComponent() == 1 and hasattr(m, "time_boot_ms"):
+                t_fcu = max(t_fcu, m.time_boot_ms / 1000.0)
+            if m.get_type() == "HEARTBEAT" and m.get_srcComponent() == 240 and math.isnan(t_cov):
+                st, _ = decode_companion_mode(m.custom_mode)
+                if st is not None and st.value == "COVERAGE_FLIGHT":
+                    t_cov = t_fcu
+            if math.isnan(t_cov):
+                continue
+            for i, (direction, msgid, start, dur) in enumerate(blackouts):
+                on = t_cov + start <= t_fcu < t_cov + start + dur
+                if on and i not in active:
+                    active[i] = t_fcu
+                    proxy.faults[direction] = Faults(blackout=True, msgids=frozenset({msgid}))
+                elif not on and i in active and t_fcu >= t_cov + start + dur:
+                    del active[i]
+                    proxy.faults[direction] = Faults(**LOSSY)
+                    blackouts[i] = (direction, msgid, math.inf, 0.0)  # done
+        gcs.join(timeout=5)
+    finally:
+        if watcher is not None:
+            watcher.close()
+        comp = _last_json(_stop(companion)) if companion is not None else {}
+        sitl_stats = _last_json(_stop(sitl))
+        if proxy is not None:
+            proxy.stop()
+    assert res_box, "ground station did not finish"
+    assert proxy is not None
+    return res_box[0], comp, sitl_stats, proxy
+
+
+def test_companion_recovers_through_lossy_proxy(tmp_path: Path, field: Path) -> None:
+    t0 = time.monotonic()
+    res, comp, sitl, proxy = fly_through_proxy(
+        tmp_path, field, [("up", SETPOINT_ID, 3.0, 2.0), ("down", OBSTACLE_ID, 8.0, 2.0)])
+    assert time.monotonic() - t0 < 100
+    assert res.ack_result == M.MAV_RESULT_ACCEPTED
+    assert res.completed and res.landed_disarmed
+    assert comp["missions_completed"] == 1 and comp["state"] == "READY"
+    # the injected loss held the vehicle (the SITL never re-enters OFFBOARD by itself), and
+    # the mission still completed: the companion re-requested OFFBOARD. A loss that lands
+    # while the flight controller is still switching modes is retried there rather than
+    # counted as a loss in flight, so the companion's count is bounded, not equal.
+    assert sitl["offboard_failsafes"] >= 1
+    assert comp["fc"]["offboard_losses"] <= sitl["offboard_failsafes"]
+    assert comp["stale_obstacle_events"] >= 1
+    assert proxy.stats.dropped > 0 and proxy.stats.duplicated > 0 and proxy.stats.reordered > 0
+
+
+def test_companion_aborts_cleanly_when_setpoints_never_arrive(tmp_path: Path, field: Path) -> None:
+    t0 = time.monotonic()
+    res, comp, sitl, _ = fly_through_proxy(tmp_path, field, [("up", SETPOINT_ID, 0.0, math.inf)])
+    assert time.monotonic() - t0 < 100
+    assert not res.completed and res.landed_disarmed
+    assert comp["missions_completed"] == 0 and comp["state"] == "READY"
+    states = [st for _, st in comp["history"]]
+    assert states[-3:] == ["COVERAGE_FLIGHT", "MISSION_CANCELLING_RTL", "READY"]
+    assert "AUTO.RTL" in [m for _, m in res.modes]

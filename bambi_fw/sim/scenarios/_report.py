@@ -45,3 +45,9 @@ def pyplot() -> Any:
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def exit_label(exit_status_name: str) -> str:
+    """Human label of an ExitStatus name: RUNNING means the run reached its duration
+    still flying, which for a scenario is the good outcome."""
+    return "ok (end of run)" if exit_status_name == "RUNNING" else exit_status_name.lower()

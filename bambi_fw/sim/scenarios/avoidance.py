@@ -17,7 +17,9 @@ from typing import Any
 import numpy as np
 
 from bambi_fw.sim.params import FcuParams, LidarConvention, LidarParams, SimParams
-from bambi_fw.sim.scenarios._report import md_table, out_dir, pyplot, write_report, write_summary
+from bambi_fw.sim.scenarios._report import (
+    exit_label, md_table, out_dir, pyplot, write_report, write_summary,
+)
 from bambi_fw.sim.setpoints import Setpoint
 from bambi_fw.sim.simulator import SimResult, Simulator, avoidance_params_for
 from bambi_fw.sim.world import World, house_world
@@ -175,14 +177,14 @@ def run(cfg: AvoidanceConfig | None = None) -> tuple[dict[str, Any], dict[str, S
 
 
 def report(s: dict[str, Any]) -> str:
-    rows = [[k, v["exit_status"], v["min_measured_distance_m"], v["min_clearance_m"],
+    rows = [[k, exit_label(v["exit_status"]), v["min_measured_distance_m"], v["min_clearance_m"],
              v["reached_goal"], v["max_abs_roll_deg"], v["max_abs_pitch_deg"], v["peak_avoidance_thrust"]]
             for k, v in s["cases"].items()]
     t1 = md_table(["case", "exit", "min measured distance [m]", "min clearance [m]", "passed house",
                    "max |roll| [deg]", "max |pitch| [deg]", "peak avoidance thrust"], rows)
     th = s["thesis_min_distance_m"]
     rob = md_table(["approach offset [deg]", "exit", "min measured [m]", "min clearance [m]", "passed"],
-                   [[r["approach_offset_deg"], r["exit_status"], r["min_measured_distance_m"],
+                   [[r["approach_offset_deg"], exit_label(r["exit_status"]), r["min_measured_distance_m"],
                      r["min_clearance_m"], r["reached_goal"]] for r in s["robustness_tuned_filter_on"]])
     t = s["tuned_spec"]
     c = s["config"]
@@ -226,7 +228,7 @@ def plots(out: Path, results: dict[str, SimResult]) -> list[Path]:
     fp = world.boxes[0].footprint_ne()
     ax.fill(fp[:, 1], fp[:, 0], color="0.75", label="house_1 walls")
     for name, r in results.items():
-        ax.plot(r.log["pos_e"], r.log["pos_n"], lw=1.0, label=f"{name} ({r.exit_status.name.lower()})")
+        ax.plot(r.log["pos_e"], r.log["pos_n"], lw=1.0, label=f"{name} ({exit_label(r.exit_status.name)})")
     cn, ce = world.notes["house_center_ned_m"]
     # a run that flees (ground returns) would otherwise shrink the house to a dot
     ax.set_xlim(ce - 35.0, ce + 30.0)

@@ -16,7 +16,9 @@ from typing import Any
 import numpy as np
 
 from bambi_fw.sim.params import FcuParams, LidarParams, SimParams
-from bambi_fw.sim.scenarios._report import md_table, out_dir, pyplot, write_report, write_summary
+from bambi_fw.sim.scenarios._report import (
+    exit_label, md_table, out_dir, pyplot, write_report, write_summary,
+)
 from bambi_fw.sim.scenarios.avoidance import TUNED_SPEC
 from bambi_fw.sim.setpoints import Setpoint
 from bambi_fw.sim.simulator import SimResult, Simulator, avoidance_params_for
@@ -80,7 +82,7 @@ def run(cfg: TowerConfig | None = None) -> tuple[dict[str, Any], dict[str, SimRe
 
 
 def report(s: dict[str, Any]) -> str:
-    rows = [[k, v["exit_status"], v["min_clearance_m"], v["min_measured_distance_m"],
+    rows = [[k, exit_label(v["exit_status"]), v["min_clearance_m"], v["min_measured_distance_m"],
              v["share_of_scans_in_range_with_a_return"], v["peak_avoidance_thrust"]] for k, v in s["cases"].items()]
     t = md_table(["obstacle", "exit", "min clearance [m]", "min measured [m]",
                   "share of in-range log samples with a return", "peak avoidance thrust"], rows)
@@ -109,7 +111,7 @@ def plots(out: Path, results: dict[str, SimResult], cfg: TowerConfig) -> list[Pa
         if min(a[2], b[2]) - 1.0 <= z <= max(a[2], b[2]) + 1.0:
             axes[0].plot([a[1], b[1]], [a[0], b[0]], color="0.5", lw=1)
     for name, r in results.items():
-        axes[0].plot(r.log["pos_e"], r.log["pos_n"], lw=1.2, label=f"{name} ({r.exit_status.name.lower()})")
+        axes[0].plot(r.log["pos_e"], r.log["pos_n"], lw=1.2, label=f"{name} ({exit_label(r.exit_status.name)})")
         axes[1].plot(r.t_s, r.log["clearance"], lw=1.0, label=f"{name}: true clearance")
         axes[1].plot(r.t_s, r.log["lidar_min"], ".", ms=3, label=f"{name}: nearest reading")
     axes[0].set_xlim(-12, 12)

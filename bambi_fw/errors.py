@@ -5,6 +5,7 @@ Every error raised for bad input names the offending field and how to fix it.
 
 from __future__ import annotations
 
+from bambi_fw._native import lib
 from bambi_fw.status import Status
 
 
@@ -34,48 +35,48 @@ class NativeStateError(BambiError, RuntimeError):
 
 #: status -> (exception class, message naming the field and the fix)
 STATUS_ERRORS: dict[int, tuple[type[BambiError], str]] = {
-    Status.BF_ERR_NULL: (NativeStateError, "a required pointer was NULL"),
-    Status.BF_ERR_OBSTACLE_INCREMENT: (
+    int(lib.BF_ERR_NULL): (NativeStateError, "a required pointer was NULL"),
+    int(lib.BF_ERR_OBSTACLE_INCREMENT): (
         InvalidMessageError,
         "increment/increment_f: both are 0 or |increment_f| > 360 deg; set the element width",
     ),
-    Status.BF_ERR_OBSTACLE_RANGE: (
+    int(lib.BF_ERR_OBSTACLE_RANGE): (
         InvalidMessageError,
         "min_distance/max_distance: max_distance must be > 0 and >= min_distance (cm)",
     ),
-    Status.BF_ERR_OBSTACLE_FRAME: (
+    int(lib.BF_ERR_OBSTACLE_FRAME): (
         InvalidMessageError,
         "frame: only MAV_FRAME_GLOBAL (0), MAV_FRAME_LOCAL_NED (1) and MAV_FRAME_BODY_FRD (12) "
         "are supported",
     ),
-    Status.BF_ERR_OBSTACLE_ANGLE: (
+    int(lib.BF_ERR_OBSTACLE_ANGLE): (
         InvalidMessageError,
         "increment_f/angle_offset: must be finite and |angle_offset| <= 1e6 deg",
     ),
-    Status.BF_ERR_INGEST_YAW: (InputError, "yaw_rad: must be finite and |yaw_rad| <= 1e6"),
-    Status.BF_ERR_INGEST_TIME: (
+    int(lib.BF_ERR_INGEST_YAW): (InputError, "yaw_rad: must be finite and |yaw_rad| <= 1e6"),
+    int(lib.BF_ERR_INGEST_TIME): (
         InputError,
         "now_us: earlier than the previous ingest; receive times must be monotonic",
     ),
-    Status.BF_ERR_CONFIG_PROFILE: (ConfigError, "profile: must be 'spec' or 'thesis2018'"),
-    Status.BF_ERR_CONFIG_GAIN: (ConfigError, "gain: must be finite and in [0, 100]"),
-    Status.BF_ERR_CONFIG_FILTER: (
+    int(lib.BF_ERR_CONFIG_PROFILE): (ConfigError, "profile: must be 'spec' or 'thesis2018'"),
+    int(lib.BF_ERR_CONFIG_GAIN): (ConfigError, "gain: must be finite and in [0, 100]"),
+    int(lib.BF_ERR_CONFIG_FILTER): (
         ConfigError,
         "filter_sample_rate_hz/filter_cutoff_hz: need sample rate > 0 and "
         "0 <= cutoff < sample_rate / 2 (0 disables the filter)",
     ),
-    Status.BF_ERR_CONFIG_TIMEOUT: (ConfigError, "timeout_s: must be > 0"),
-    Status.BF_ERR_CONFIG_TILT: (ConfigError, "tilt_max_rad: must be in (0, pi/2)"),
-    Status.BF_ERR_CONFIG_THR_MAX: (ConfigError, "thr_max: must be in (0, 1]"),
-    Status.BF_ERR_CONFIG_APPROACH: (
+    int(lib.BF_ERR_CONFIG_TIMEOUT): (ConfigError, "timeout_s: must be > 0"),
+    int(lib.BF_ERR_CONFIG_TILT): (ConfigError, "tilt_max_rad: must be in (0, pi/2)"),
+    int(lib.BF_ERR_CONFIG_THR_MAX): (ConfigError, "thr_max: must be in (0, 1]"),
+    int(lib.BF_ERR_CONFIG_APPROACH): (
         ConfigError,
         "approach_gain/hover_thrust: approach_gain in [0, 100], hover_thrust in (0, 1]",
     ),
-    Status.BF_ERR_APPLY_NOT_FINITE: (
+    int(lib.BF_ERR_APPLY_NOT_FINITE): (
         InputError,
         "thrust_sp_ned: every component must be finite with |value| <= 1000",
     ),
-    Status.BF_ERR_THRUST_VELOCITY: (
+    int(lib.BF_ERR_THRUST_VELOCITY): (
         InputError,
         "vel_ned: every component must be finite with |value| <= 1000 m/s",
     ),

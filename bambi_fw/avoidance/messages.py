@@ -87,7 +87,7 @@ class ObstacleDistance:
         sensor_type: MAV_DISTANCE_SENSOR.
     """
 
-    distances_cm: npt.NDArray[np.uint16]
+    distances_cm: npt.NDArray[Any]  #: stored as a read-only uint16 copy
     increment_deg: int = 0
     min_distance_cm: int = 0
     max_distance_cm: int = 0

@@ -61,9 +61,9 @@ def build_parser() -> argparse.ArgumentParser:
             broken[mod.NAME] = exc
             continue
         p.set_defaults(_run=mod.run)
-    for name, exc in broken.items():
+    for name, err in broken.items():
         p = sub.choices.get(name) or sub.add_parser(name, help="(unavailable)")
-        p.set_defaults(_run=_unavailable(name, exc))
+        p.set_defaults(_run=_unavailable(name, err))
     return parser
 
 

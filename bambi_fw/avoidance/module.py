@@ -129,9 +129,7 @@ class Avoidance:
         """
         if not isinstance(msg, ObstacleDistance):
             raise InputError(f"msg: expected ObstacleDistance, got {type(msg).__name__}")
-        yaw = float(yaw_rad)
-        if not math.isfinite(yaw):
-            raise InputError(f"yaw_rad: must be finite, got {yaw}")
+        yaw = float(yaw_rad)  # finiteness and range are checked in C (BF_ERR_INGEST_YAW)
         rec = msg.record
         ptr = ffi.cast("const bf_obstacle_msg_t *", ffi.from_buffer(rec))
         return check(lib.bf_avoidance_ingest(self._state, ptr, yaw, _time_us(now_us)))

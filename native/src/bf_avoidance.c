@@ -99,7 +99,6 @@ bf_status_t bf_avoidance_init(bf_avoidance_t *av, const bf_avoidance_config_t *c
     av->last_ingest_us = 0u;
     av->have_scan = 0u;
     av->have_dir = 0u;
-    av->in_range = 0u;
     bf_report_reset(&av->report, cfg->profile);
     return BF_OK;
 }
@@ -150,7 +149,6 @@ static void bf_ingest_spec(bf_avoidance_t *av, const bf_obstacle_msg_t *msg, flo
         av->dir_ned[1] = sum_ned[1] / norm;
         av->have_dir = 1u;
     }
-    av->in_range = scan->nearest_cm < (float)msg->max_distance_cm ? 1u : 0u;
     const float d_raw_m = scan->nearest_cm * 0.01f;
     const float d_f_m = bf_lpf_apply(&av->lpf, d_raw_m);
     av->report.lowest_distance_m = d_raw_m;
@@ -230,9 +228,11 @@ static float bf_approach_term(const bf_avoidance_t *av, const float *vel_ned)
         return 0.0f;
     }
     /* Nothing inside the sensor range in the last scan: nothing to brake for. The
-     * test is on the raw reading (exact integers): the filtered distance of an empty
-     * scene settles a rounding error below Dmax and would keep the term alive. */
-    if (!av->in_range) {
+     * test is on the raw reading, not the filtered one: the filter of an empty scene
+     * settles a rounding error below Dmax and would keep the term alive. Both sides
+     * are whole centimetres times 0.01f; rounding is monotonic and distinct uint16
+     * values give distinct results, so the comparison is exact. */
+    if (!(av->report.lowest_distance_m < av->dmax_m)) {
         return 0.0f;
     }
     const float d_f = av->report.lowest_distance_filtered_m;

@@ -124,22 +124,36 @@ BF_ALWAYS_INLINE uint32_t bf_scan_valid(uint32_t d, const bf_scan_range_t *r)
  * max_distance, whose weight Dmax/Dmax - 1 is exactly 0 and which is the
  * nearest-distance fallback anyway, so no branch and no float select is needed.
  * A touching reading (0) counts as the closest resolvable distance, 1 cm. */
-BF_ALWAYS_INLINE uint32_t bf_scan_select(uint32_t d, const bf_scan_range_t *r)
+BF_ALWAYS_INLINE uint32_t bf_scan_select(uint32_t d, uint32_t valid, uint32_t dmax)
 {
-    const uint32_t keep = 0u - bf_scan_valid(d, r); /* all ones for a valid reading */
-    return ((d | (uint32_t)(d == 0u)) & keep) | (r->dmax & ~keep);
+    const uint32_t keep = 0u - valid; /* all ones for a valid reading */
+    return ((d | (uint32_t)(d == 0u)) & keep) | (dmax & ~keep);
 }
 
+/* Two schedules of the same arithmetic. Both compute every w_j = Dmax/d_j - 1 the
+ * same way and add w_j * dir_j into lane j mod 4 in increasing j, then combine
+ * (l0 + l1) + (l2 + l3): the results are bit-identical (the cross-check runs the
+ * fused one on Cortex-M against the two-pass one on the host, 0 ULP).
+ * - fused, for scalar FPUs (Cortex-M): one pass, everything in registers;
+ * - two-pass, for SIMD hosts: an element-wise pass the compiler vectorises
+ *   (4 divisions at a time) and a lane-wise accumulation it vectorises too. */
 #if defined(__ARM_ARCH) && !defined(__ARM_NEON)
-/* One element of the fused schedule (see below). */
+#define BF_SCAN_FUSED 1
+#else
+#define BF_SCAN_FUSED 0
+#endif
+
+#if BF_SCAN_FUSED
+/* One element of the fused schedule. */
 BF_ALWAYS_INLINE uint32_t bf_scan_element(uint32_t d, const bf_scan_range_t *r, float dir_x,
                                           float dir_y, float *sx, float *sy, uint32_t *count)
 {
-    const uint32_t d_sel = bf_scan_select(d, r);
+    const uint32_t valid = bf_scan_valid(d, r);
+    const uint32_t d_sel = bf_scan_select(d, valid, r->dmax);
     const float w = r->dmax_f / (float)d_sel - 1.0f;
     *sx += w * dir_x;
     *sy += w * dir_y;
-    *count += bf_scan_valid(d, r);
+    *count += valid;
     return d_sel;
 }
 #endif
@@ -154,19 +168,6 @@ BF_ALWAYS_INLINE uint32_t bf_min_u32(uint32_t a, uint32_t b)
  * are the critical path; four lanes cut it by four on a superscalar core and
  * cost nothing on a Cortex-M (plain scalar registers). The order is fixed by
  * the source, so every target still rounds identically. */
-/* Two schedules of the same arithmetic. Both compute every w_j = Dmax/d_j - 1 the
- * same way and add w_j * dir_j into lane j mod 4 in increasing j, then combine
- * (l0 + l1) + (l2 + l3): the results are bit-identical (the cross-check runs the
- * fused one on Cortex-M against the two-pass one on the host, 0 ULP).
- * - fused, for scalar FPUs (Cortex-M): one pass, everything in registers;
- * - two-pass, for SIMD hosts: an element-wise pass the compiler vectorises
- *   (4 divisions at a time) and a lane-wise accumulation it vectorises too. */
-#if defined(__ARM_ARCH) && !defined(__ARM_NEON)
-#define BF_SCAN_FUSED 1
-#else
-#define BF_SCAN_FUSED 0
-#endif
-
 #if BF_SCAN_FUSED
 static void bf_scan_spec_sums(const bf_obstacle_msg_t *msg, const bf_obstacle_table_t *table,
                               const bf_scan_range_t *r, bf_obstacle_scan_t *scan_out)
@@ -198,10 +199,11 @@ static void bf_scan_spec_sums(const bf_obstacle_msg_t *msg, const bf_obstacle_ta
     uint32_t nearest = r->dmax, count = 0u;
     for (int j = 0; j < BF_OBSTACLE_MAX_ELEMENTS; ++j) {
         const uint32_t d = msg->distances_cm[j];
-        const uint32_t d_sel = bf_scan_select(d, r);
+        const uint32_t valid = bf_scan_valid(d, r);
+        const uint32_t d_sel = bf_scan_select(d, valid, r->dmax);
         w[j] = r->dmax_f / (float)d_sel - 1.0f;
         nearest = bf_min_u32(nearest, d_sel);
-        count += bf_scan_valid(d, r);
+        count += valid;
     }
     float x[4] = {0.0f, 0.0f, 0.0f, 0.0f};
     float y[4] = {0.0f, 0.0f, 0.0f, 0.0f};

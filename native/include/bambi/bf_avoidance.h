@@ -81,7 +81,6 @@ typedef struct {
     uint64_t last_ingest_us;
     uint8_t have_scan;
     uint8_t have_dir;
-    uint8_t in_range;        /**< last scan had a valid reading below max_distance */
 } bf_avoidance_t;
 
 /** Fill *cfg_out with the defaults listed in bf_avoidance_config_t. */

@@ -59,6 +59,7 @@ class LockStep:
         self.mc_cfg = mc_cfg or McConfig()
         self.gcs = connect(self.sitl.url)
         self.gcs.mav.heartbeat_send(M.MAV_TYPE_GCS, M.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+        self._gcs_hb_t = 0.0
         self.link: VehicleLink | None = None
         self.mc: MissionController | None = None
         self.view = GroundView()
@@ -119,6 +120,11 @@ class LockStep:
                 except Vanish:
                     self.killed_at = (self.t_s, self.mc.state.value, self.alt_m())
                     self.kill_companion()
+        if self.t_s - self._gcs_hb_t >= 1.0:
+            # a ground station heartbeats at 1 Hz; without it the SITL drops it from its client
+            # table after the idle timeout, which is wall time, and the test would depend on load
+            self._gcs_hb_t = self.t_s
+            self.gcs.mav.heartbeat_send(M.MAV_TYPE_GCS, M.MAV_AUTOPILOT_INVALID, 0, 0, 0)
         self._read_gcs()
 
     @staticmethod

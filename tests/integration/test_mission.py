@@ -88,6 +88,10 @@ def test_mission_logs(mission: dict) -> None:
     from pymavlink import mavutil
 
     tlog = mavutil.mavlink_connection(str(d / "sitl.tlog"))
+    # the tlog holds what the SITL received too (the companion's and the ground station's
+    # heartbeats): take the autopilot's own, system 1 component 1
     m = tlog.recv_match(type="HEARTBEAT")
+    while m is not None and (m.get_srcSystem(), m.get_srcComponent()) != (1, 1):
+        m = tlog.recv_match(type="HEARTBEAT")
     assert m is not None and m.autopilot == 12  # MAV_AUTOPILOT_PX4
     assert (d / "report.md").exists()

@@ -44,6 +44,17 @@ def test_patch_hook_is_after_control_update_and_before_setpoints() -> None:
     assert text.index("// Publish internal position control setpoints", i) > i
 
 
+def test_braking_reaches_the_velocity_integrator_after_the_hook() -> None:
+    # PX4's integrator already ran inside update(); the braking (not the repulsion) is fed back
+    # to its tracking anti-windup right after the hook, with the thrust the controller produced
+    text = (b.PATCH_DIR / "0003-mc_pos_control-bambi-avoidance-hook.patch").read_text()
+    i = text.index("_bambi_avoidance.update(now")
+    j = text.index("_control.trackThrustCorrectionXY(thr_sp_xy, brake_xy, dt);", i)
+    assert text.index("const matrix::Vector2f thr_sp_xy(_control.thrustSetpoint());") < i < j
+    assert "arw_gain = 2.f / _gain_vel_p(0)" in text
+    assert "(rep.flags & BF_AVOIDANCE_FLAG_BRAKING) != 0u" in text and "rep.brake_thrust_ne[1]" in text
+
+
 def test_board_label_disables_what_the_snapshot_lacks() -> None:
     lines = (b.NATIVE_PX4 / "bambi.px4board").read_text().split()
     assert "CONFIG_MODULES_GYRO_FFT=n" in lines and "CONFIG_MODULES_UXRCE_DDS_CLIENT=n" in lines

@@ -1,4 +1,5 @@
-"""Patched PX4 SITL: find the PX4 sources, apply native/px4/patches, build ``px4_sitl_<label>``.
+"""Patched PX4: find the PX4 sources, apply native/px4/patches, build ``px4_sitl_<label>`` (SITL) or
+``px4_fmu-v6x_<label>`` / ``px4_fmu-v4_<label>`` (flight-controller firmware, NuttX).
 
 Sources, in this order:
 1. an existing tree at ``PX4_SRC_DIR`` (default ``build/px4/PX4-Autopilot`` in this repository);
@@ -8,8 +9,15 @@ Sources, in this order:
    with the submodules px4_sitl needs.
 
 The patch series is applied with ``git apply`` on a pristine checkout of the pinned tree
-(tag ``bambi-base``), the board label native/px4/<label>.px4board is copied in, and the build
-runs in a Python venv of its own (cmake < 4, PX4's generators) with ccache outside the clone.
+(tag ``bambi-base``), the board labels (native/px4/<label>.px4board for SITL,
+native/px4/<label>-fmu.px4board for the flight controllers) are copied in, and the build runs in a
+Python venv of its own (cmake < 4, PX4's generators) with ccache outside the clone.
+
+Flight-controller targets also need NuttX and NuttX-apps at the commits PX4 pins (native/px4/PX4.pinned,
+``nuttx`` lines): the snapshot ``px4-nuttx-src.tar.gz`` (``PX4_NUTTX_TARBALL``, else ``shared/px4/``)
+unpacked over the tree, or ``git submodule update`` in a ``PX4_GIT`` clone. The unpatched firmware
+(for the size deltas) is built from a second tree, ``build/px4-base/PX4-Autopilot`` (``PX4_BASE_SRC_DIR``),
+at the same depth so that ccache serves the objects both trees share.
 """
 
 from __future__ import annotations
@@ -24,6 +32,7 @@ import tarfile
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[2]
 NATIVE_PX4 = ROOT / "native" / "px4"
@@ -34,9 +43,16 @@ BUILD_PY_PACKAGES = ("cmake<4", "ninja", "empy==3.3.4", "jinja2", "pyros-genmsg"
                      "future", "pyyaml", "packaging", "numpy", "lxml", "toml", "psutil", "pyserial")
 #: Debian packages PX4's build needs besides a C/C++ toolchain and git
 APT_PACKAGES = ("rsync", "libxml2-utils", "ccache")
+#: ... and for the NuttX targets (the C++ library of the arm-none-eabi toolchain)
+APT_PACKAGES_FMU = ("gcc-arm-none-eabi", "libnewlib-arm-none-eabi", "libstdc++-arm-none-eabi-newlib")
+#: flight-controller boards the fmu build knows (boards/px4/<board>)
+FMU_BOARDS = ("fmu-v6x", "fmu-v4")
 HOW_TO_GET = ("PX4 sources not found: put px4-sitl-src.tar.gz in shared/px4/ beside the repository "
               "(or set PX4_SITL_TARBALL), or set PX4_GIT to a PX4-Autopilot clone URL (network), or point "
               "PX4_SRC_DIR at a prepared tree; then run `make px4-sitl`")
+HOW_TO_GET_NUTTX = ("NuttX sources not found (flight-controller targets): put px4-nuttx-src.tar.gz in shared/px4/ "
+                    "beside the repository (or set PX4_NUTTX_TARBALL), or build from a PX4_GIT clone (its NuttX "
+                    "submodules are fetched); then run `make px4-fmu`")
 
 
 class Px4SourcesUnavailable(RuntimeError):
@@ -53,19 +69,23 @@ class Pinned:
 
     commit: str
     submodules: tuple[str, ...]
+    #: NuttX submodules of the flight-controller targets: path -> commit
+    nuttx: dict[str, str] = field(default_factory=dict)
 
 
 def read_pinned(path: Path = NATIVE_PX4 / "PX4.pinned") -> Pinned:
-    commit, subs = "", []
+    commit, subs, nuttx = "", [], {}
     for line in path.read_text().splitlines():
         parts = line.split()
         if len(parts) == 2 and parts[0] == "px4":
             commit = parts[1]
         elif len(parts) == 2 and parts[0] == "submodule":
             subs.append(parts[1])
+        elif len(parts) == 3 and parts[0] == "nuttx":
+            nuttx[parts[1]] = parts[2]
     if len(commit) != 40:
         raise Px4BuildError(f"{path}: no 'px4 <40-hex commit>' line")
-    return Pinned(commit, tuple(subs))
+    return Pinned(commit, tuple(subs), nuttx)
 
 
 def _shared_candidates() -> list[Path]:
@@ -79,13 +99,22 @@ def find_tarball() -> Path | None:
     return next((p for p in _shared_candidates() if p.is_file()), None)
 
 
+def find_nuttx_tarball() -> Path | None:
+    env = os.environ.get("PX4_NUTTX_TARBALL")
+    cands = [Path(env)] if env else [p / "shared" / "px4" / "px4-nuttx-src.tar.gz" for p in (ROOT.parent, ROOT.parent.parent)]
+    return next((p for p in cands if p.is_file()), None)
+
+
 @dataclass(frozen=True)
 class Px4BuildConfig:
     """Where and how to build. Every path defaults from the environment, then build/px4/ here.
 
     Attributes:
-        src_dir: the PX4-Autopilot tree (PX4_SRC_DIR).
-        label: board label; target px4_sitl_<label> (native/px4/<label>.px4board).
+        src_dir: the PX4-Autopilot tree (PX4_SRC_DIR; the unpatched tree: PX4_BASE_SRC_DIR).
+        label: board label; target px4_<board>_<label> (native/px4/<label>.px4board for SITL,
+            native/px4/<label>-fmu.px4board for the flight controllers).
+        board: "sitl", or a flight controller of FMU_BOARDS (NuttX).
+        patched: False builds the tree as pinned (no patch series; the label only).
         jobs: parallel compile jobs (PX4_JOBS, default 2).
         ccache_dir: ccache store, outside the PX4 tree and this clone, so a fresh tree or a fresh
             clone on the same machine builds warm (PX4_CCACHE_DIR; default
@@ -100,10 +129,21 @@ class Px4BuildConfig:
     ccache_dir: Path = field(default_factory=lambda: Path(os.environ.get("PX4_CCACHE_DIR") or _default_ccache()))
     venv_dir: Path = field(default_factory=lambda: Path(os.environ.get("PX4_BUILD_VENV") or ROOT / "build/px4/venv"))
     nice: int = 10
+    board: str = "sitl"
+    patched: bool = True
 
     @property
     def target(self) -> str:
-        return f"px4_sitl_{self.label}"
+        return f"px4_{self.board}_{self.label}"
+
+    @property
+    def nuttx(self) -> bool:
+        return self.board != "sitl"
+
+    @property
+    def elf(self) -> Path:
+        """The firmware ELF of a NuttX target."""
+        return self.build_dir / f"{self.target}.elf"
 
     @property
     def build_dir(self) -> Path:
@@ -117,6 +157,10 @@ class Px4BuildConfig:
     def log_dir(self) -> Path:
         return self.src_dir.parent / "logs"
 
+    def log(self, step: str) -> Path:
+        """Log file of a build step (SITL keeps its historic names configure.log / build.log)."""
+        return self.log_dir / (f"{step}.log" if self.board == "sitl" else f"{self.target}-{step}.log")
+
 
 def _default_ccache() -> Path:
     base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
@@ -127,17 +171,35 @@ def default_config() -> Px4BuildConfig:
     return Px4BuildConfig()
 
 
+def fmu_config(board: str, patched: bool = True, **kw: Any) -> Px4BuildConfig:
+    """Build configuration of a flight-controller target; the unpatched one uses the second tree."""
+    if board not in FMU_BOARDS:
+        raise ValueError(f"board: {board!r} is not one of {', '.join(FMU_BOARDS)}")
+    if not patched and "src_dir" not in kw:
+        kw["src_dir"] = Path(os.environ.get("PX4_BASE_SRC_DIR") or ROOT / "build/px4-base/PX4-Autopilot")
+    return Px4BuildConfig(board=board, patched=patched, **kw)
+
+
+def fmu_sources_available(cfg: Px4BuildConfig | None = None) -> bool:
+    """PX4 sources plus NuttX (the tree has it, a snapshot is there, or PX4_GIT can fetch it)."""
+    cfg = cfg or fmu_config(FMU_BOARDS[0])
+    has_nuttx = (cfg.src_dir / NUTTX_MARKER).is_file() or find_nuttx_tarball() is not None \
+        or bool(os.environ.get("PX4_GIT"))
+    return sources_available(cfg) and has_nuttx
+
+
 def sources_available(cfg: Px4BuildConfig | None = None) -> bool:
     cfg = cfg or default_config()
     return (cfg.src_dir / "Makefile").is_file() or find_tarball() is not None or bool(os.environ.get("PX4_GIT"))
 
 
 def built_binary(cfg: Px4BuildConfig | None = None) -> Path | None:
-    """The patched px4 binary if `make px4-sitl` has built it, else None."""
+    """The patched px4 binary if `make px4-sitl` has built it (the firmware ELF for a NuttX board), else None."""
     cfg = cfg or default_config()
     stamp = cfg.build_dir / "bambi_patches.sha256"
-    if cfg.binary.is_file() and stamp.is_file() and stamp.read_text().strip() == patch_digest(cfg.label):
-        return cfg.binary
+    out = cfg.elf if cfg.nuttx else cfg.binary
+    if out.is_file() and stamp.is_file() and stamp.read_text().strip() == build_digest(cfg):
+        return out
     return None
 
 
@@ -145,13 +207,35 @@ def patch_files() -> list[Path]:
     return sorted(PATCH_DIR.glob("*.patch"))
 
 
+def label_file(board: str, label: str = "bambi") -> Path:
+    """The board label this repository keeps for a board (one for SITL, one for every flight controller)."""
+    return NATIVE_PX4 / (f"{label}.px4board" if board == "sitl" else f"{label}-fmu.px4board")
+
+
+def _label_files(label: str) -> list[Path]:
+    return [p for p in (label_file("sitl", label), label_file(FMU_BOARDS[0], label)) if p.is_file()]
+
+
 def patch_digest(label: str = "bambi") -> str:
-    """SHA-256 over the patch series and the board label: a tree is 'patched' iff it matches."""
+    """SHA-256 over the patch series and the board labels: a tree is 'patched' iff it matches."""
     h = hashlib.sha256()
-    for p in [*patch_files(), NATIVE_PX4 / f"{label}.px4board"]:
+    for p in [*patch_files(), *_label_files(label)]:
         h.update(p.name.encode())
         h.update(p.read_bytes())
     return h.hexdigest()
+
+
+def base_digest(label: str = "bambi") -> str:
+    """SHA-256 over the board labels alone: the stamp of the unpatched tree and its builds."""
+    h = hashlib.sha256(b"unpatched\n")
+    for p in _label_files(label):
+        h.update(p.name.encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()
+
+
+def build_digest(cfg: Px4BuildConfig) -> str:
+    return patch_digest(cfg.label) if cfg.patched else base_digest(cfg.label)
 
 
 def _git_env() -> dict[str, str]:
@@ -244,9 +328,67 @@ def apply_patches(cfg: Px4BuildConfig) -> bool:
     _run(["git", "clean", "-fdq", "--", "src", "msg", "boards"], src, "git clean")
     for p in patch_files():
         _run(["git", "apply", "--whitespace=nowarn", str(p)], src, f"git apply {p.name}")
-    shutil.copyfile(NATIVE_PX4 / f"{cfg.label}.px4board", src / "boards/px4/sitl" / f"{cfg.label}.px4board")
+    install_labels(cfg)
     stamp.write_text(digest + "\n")
     return True
+
+
+def install_labels(cfg: Px4BuildConfig) -> None:
+    """Copy the board labels into boards/px4/<board>/ (only when changed: a new mtime reconfigures)."""
+    for board in ("sitl", *FMU_BOARDS):
+        src_label, dst_dir = label_file(board, cfg.label), cfg.src_dir / "boards/px4" / board
+        if not src_label.is_file() or not dst_dir.is_dir():
+            continue
+        dst = dst_dir / f"{cfg.label}.px4board"
+        if not dst.is_file() or dst.read_bytes() != src_label.read_bytes():
+            shutil.copyfile(src_label, dst)
+
+
+def prepare_unpatched(cfg: Px4BuildConfig) -> bool:
+    """Keep the second tree at bambi-base (no patch series), with the board labels. True if reset now."""
+    src = cfg.src_dir
+    stamp = src / ".bambi_patches.sha256"
+    digest = base_digest(cfg.label)
+    if stamp.is_file() and stamp.read_text().strip() == digest:
+        return False
+    _run(["git", "checkout", "-q", "-f", BASE_TAG], src, "git checkout bambi-base")
+    _run(["git", "clean", "-fdq", "--", "src", "msg", "boards"], src, "git clean")
+    install_labels(cfg)
+    stamp.write_text(digest + "\n")
+    return True
+
+
+#: a file that exists once NuttX is in the tree
+NUTTX_MARKER = Path("platforms/nuttx/NuttX/nuttx/Makefile")
+
+
+def ensure_nuttx(cfg: Px4BuildConfig, pinned: Pinned | None = None) -> str:
+    """Put NuttX and NuttX-apps into the tree (snapshot, or the clone's submodules); returns the origin."""
+    pinned = pinned or read_pinned()
+    src = cfg.src_dir
+    if (src / NUTTX_MARKER).is_file():
+        return "existing tree"
+    tarball = find_nuttx_tarball()
+    if tarball is not None:
+        _log(f"unpacking {tarball} into {src}")
+        _run(["tar", "xzf", str(tarball), "--strip-components=1", "-C", str(src)], src, "unpack NuttX")
+        stated = {}
+        listing = src / "SUBMODULES.nuttx.pinned"
+        if listing.is_file():
+            for line in listing.read_text().splitlines():
+                parts = line.split()
+                if len(parts) >= 3:
+                    stated[parts[0]] = parts[-1]
+        for path, commit in pinned.nuttx.items():
+            if stated and stated.get(path) != commit:
+                raise Px4BuildError(f"{tarball}: {path} is at {stated.get(path)}, PX4 pins {commit} "
+                                    "(native/px4/PX4.pinned)")
+            _git_snapshot(src / path)
+        return f"snapshot {tarball}"
+    if (src / ".gitmodules").is_file() and os.environ.get("PX4_GIT"):
+        _run(["git", "submodule", "update", "--init", "--recursive", *pinned.nuttx], src, "git submodule update (NuttX)")
+        return "submodules of the clone"
+    raise Px4SourcesUnavailable(HOW_TO_GET_NUTTX)
 
 
 def ensure_venv(cfg: Px4BuildConfig) -> Path:
@@ -291,18 +433,30 @@ class BuildResult:
     ccache_misses: int | None
     jobs: int
     compile_commands: str
+    patched: bool = True
+    #: ninja targets built instead of the whole firmware (empty: everything)
+    targets: list[str] = field(default_factory=list)
 
 
-def build(cfg: Px4BuildConfig | None = None) -> BuildResult:
-    """Prepare, patch and build; writes <build>/bambi_build.json."""
+def build(cfg: Px4BuildConfig | None = None, only: tuple[str, ...] = ()) -> BuildResult:
+    """Prepare, patch (or keep unpatched) and build; writes <build>/bambi_build.json.
+
+    Args:
+        cfg: what to build (default: the patched SITL).
+        only: build just these ninja targets (e.g. the module's library) instead of the firmware.
+    """
     cfg = cfg or default_config()
-    missing = [p for p in ("git", "ccache", "rsync", "xmllint") if shutil.which(p) is None]
+    tools = ("git", "ccache", "rsync", "xmllint", *(("arm-none-eabi-gcc", "arm-none-eabi-g++") if cfg.nuttx else ()))
+    missing = [p for p in tools if shutil.which(p) is None]
     if missing:
-        raise Px4BuildError(f"missing tools {missing}: install the Debian packages {' '.join(APT_PACKAGES)} "
+        pkgs = (*APT_PACKAGES, *(APT_PACKAGES_FMU if cfg.nuttx else ()))
+        raise Px4BuildError(f"missing tools {missing}: install the Debian packages {' '.join(pkgs)} "
                             "(make deps-apt)")
     t0 = time.monotonic()
     origin = prepare_sources(cfg)
-    patched = apply_patches(cfg)
+    if cfg.nuttx:
+        origin += f"; NuttX: {ensure_nuttx(cfg)}"
+    patched = apply_patches(cfg) if cfg.patched else prepare_unpatched(cfg)
     bindir = ensure_venv(cfg)
     _ensure_generated()
     prepare_s = time.monotonic() - t0
@@ -319,13 +473,14 @@ def build(cfg: Px4BuildConfig | None = None) -> BuildResult:
     before = _ccache_stats(env)
     t1 = time.monotonic()
     nice = ["nice", "-n", str(cfg.nice)] if cfg.nice and shutil.which("nice") else []
-    _log(f"configuring {cfg.target}")
+    kind = "" if cfg.patched else " (unpatched)"
+    _log(f"configuring {cfg.target}{kind}")
     _run(["cmake", "-S", str(cfg.src_dir), "-B", str(cfg.build_dir), "-G", "Ninja", f"-DCONFIG={cfg.target}",
           f"-DBAMBI_FW_DIR={ROOT}", "-DCMAKE_EXPORT_COMPILE_COMMANDS=ON"], cfg.src_dir, "cmake configure",
-         log=cfg.log_dir / "configure.log", env=env)
-    _log(f"building {cfg.target} at -j{cfg.jobs} (log {cfg.log_dir / 'build.log'})")
-    _run([*nice, "cmake", "--build", str(cfg.build_dir), "--", f"-j{cfg.jobs}"], cfg.src_dir, "PX4 build",
-         log=cfg.log_dir / "build.log", env=env)
+         log=cfg.log("configure"), env=env)
+    _log(f"building {' '.join(only) or cfg.target}{kind} at -j{cfg.jobs} (log {cfg.log('build')})")
+    _run([*nice, "cmake", "--build", str(cfg.build_dir), *(("--target", *only) if only else ()), "--", f"-j{cfg.jobs}"],
+         cfg.src_dir, "PX4 build", log=cfg.log("build"), env=env)
     build_s = time.monotonic() - t1
     after = _ccache_stats(env)
 
@@ -338,12 +493,15 @@ def build(cfg: Px4BuildConfig | None = None) -> BuildResult:
     hits = None
     if delta("direct_cache_hit") is not None:
         hits = (delta("direct_cache_hit") or 0) + (delta("preprocessed_cache_hit") or 0)
-    res = BuildResult(target=cfg.target, binary=str(cfg.binary), origin=origin, patched_now=patched,
-                      prepare_s=round(prepare_s, 1), build_s=round(build_s, 1), ccache_hits=hits,
+    res = BuildResult(target=cfg.target, binary=str(cfg.elf if cfg.nuttx else cfg.binary), origin=origin,
+                      patched_now=patched, prepare_s=round(prepare_s, 1), build_s=round(build_s, 1), ccache_hits=hits,
                       ccache_misses=delta("cache_miss"), jobs=cfg.jobs,
-                      compile_commands=str(cfg.build_dir / "compile_commands.json"))
-    (cfg.build_dir / "bambi_patches.sha256").write_text(patch_digest(cfg.label) + "\n")
-    (cfg.build_dir / "bambi_build.json").write_text(json.dumps(asdict(res), indent=2))
+                      compile_commands=str(cfg.build_dir / "compile_commands.json"), patched=cfg.patched,
+                      targets=list(only))
+    if not only:
+        (cfg.build_dir / "bambi_patches.sha256").write_text(build_digest(cfg) + "\n")
+    (cfg.build_dir / ("bambi_build.json" if not only else "bambi_build_partial.json")).write_text(
+        json.dumps(asdict(res), indent=2))
     return res
 
 

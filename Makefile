@@ -7,13 +7,15 @@ PIP := $(VENV)/bin/pip
 # Debian packages the tests need: the cross toolchain and emulator (cross-check),
 # clang + its runtime (libFuzzer, sanitizers), valgrind (instruction counts).
 APT_PACKAGES := gcc clang libclang-rt-14-dev gcc-arm-none-eabi libnewlib-arm-none-eabi \
-                qemu-system-arm valgrind g++ git rsync libxml2-utils ccache bc
+                qemu-system-arm valgrind g++ git rsync libxml2-utils ccache bc \
+                libstdc++-arm-none-eabi-newlib
 CFLAGS_STRICT := -std=c99 -O2 -Wall -Wextra -Wdouble-promotion -Wconversion -Wfloat-conversion \
                  -Wfloat-equal -Wbad-function-cast -Wcast-align -Wnested-externs \
                  -Wshadow -Wstrict-prototypes -Werror -ffp-contract=off -fno-math-errno
 
 .PHONY: help deps-apt venv install gen check-native demo test test-fast clean cross-check bench \
-        fuzz fuzz-smoke campaign robustness conformance px4-sitl px4-sitl-if-available px4-demo
+        fuzz fuzz-smoke campaign robustness conformance px4-sitl px4-sitl-if-available px4-demo \
+        px4-fmu px4-fmu-if-available
 
 help:
 	@echo "make demo          main job: the Bambi mission over MAVLink on the sample field (out/mission/)"
@@ -27,6 +29,7 @@ help:
 	@echo "                   protocol sequences, 20 kill -9 rounds of a campaign (make test runs them at smoke size)"
 	@echo "make conformance   SITL scenarios on every backend (PX4 SITL too when built), README table"
 	@echo "make px4-sitl      patched PX4 SITL (SIH): sources from shared/px4, PX4_SRC_DIR or PX4_GIT; prints the build time"
+	@echo "make px4-fmu       px4_fmu-v6x + px4_fmu-v4, patched and unpatched: size deltas, stack, firmware objects in qemu (100k), CPU"
 	@echo "make px4-demo      mission on PX4 vs bambi-fw sitl, house approach, ULog bit-exact check, MAVSDK (out/px4/)"
 	@echo "make test-fast     run pytest in the existing venv"
 	@echo "make check-native  compile native/ alone, freestanding, gcc and clang, -Werror"
@@ -133,14 +136,26 @@ px4-sitl-if-available: deps-apt install
 	  $(VENV)/bin/bambi-fw px4 build && touch build/px4/.required; \
 	else echo "PX4 sources not available: PX4 tests will skip (see README, 'Real PX4 in the loop')"; rm -f build/px4/.required; fi
 
+# The patch in flight-controller firmware (bambi_fw/px4/fmu.py): needs px4-nuttx-src.tar.gz (NuttX)
+# besides the SITL sources; the unpatched trees are for the size deltas (build/px4/fmu/summary.md)
+px4-fmu: deps-apt install
+	$(VENV)/bin/bambi-fw px4 fmu --vectors 100000
+
+# `make test`: the patched fmu-v6x only (CI time), then tests/integration/test_px4_fmu.py must run
+px4-fmu-if-available: deps-apt install
+	@if $(PY) -c "import sys; from bambi_fw.px4.build import fmu_sources_available; sys.exit(0 if fmu_sources_available() else 1)"; then \
+	  $(VENV)/bin/bambi-fw px4 build --board fmu-v6x && touch build/px4/.fmu-required; \
+	else echo "PX4 NuttX sources not available: firmware tests will skip (see README, 'PX4 flight-controller firmware')"; rm -f build/px4/.fmu-required; fi
+
 px4-demo: px4-sitl
 	$(VENV)/bin/bambi-fw px4 demo --out out/px4
 
 test-fast:
 	$(VENV)/bin/pytest -q
 
-test: deps-apt install check-native fuzz-smoke px4-sitl-if-available
-	BAMBI_PX4_REQUIRED=$$(test -f build/px4/.required && echo 1 || echo 0) $(VENV)/bin/pytest -q
+test: deps-apt install check-native fuzz-smoke px4-sitl-if-available px4-fmu-if-available
+	BAMBI_PX4_REQUIRED=$$(test -f build/px4/.required && echo 1 || echo 0) \
+	BAMBI_PX4_FMU_REQUIRED=$$(test -f build/px4/.fmu-required && echo 1 || echo 0) $(VENV)/bin/pytest -q
 
 clean:
 	rm -rf build dist *.egg-info bambi_fw/_native*.so bambi_fw/_native.c native/generated bambi_fw/mavlink/generated

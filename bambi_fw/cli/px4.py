@@ -7,6 +7,8 @@ Actions:
   replay   bit-exact check of a PX4 ULog's avoidance cycles against the host build
   mavsdk   MAVSDK in process: arm, takeoff, offboard square, mission, RTL, land
   demo     all of it, with the mission on PX4 beside `bambi-fw sitl`, and a report (`make px4-demo`)
+  fmu      flight-controller firmware (px4_fmu-v6x, px4_fmu-v4) patched and unpatched: sizes, stack,
+           the firmware's module objects bit for bit in qemu, CPU budget (`make px4-fmu`)
 """
 
 from __future__ import annotations
@@ -31,7 +33,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub.required = True
     b = sub.add_parser("build", help="build the patched PX4 SITL (prints the build time)")
     b.add_argument("--jobs", type=integer(1, 64), default=None, help="compile jobs (default PX4_JOBS or 2)")
+    b.add_argument("--board", choices=("sitl", "fmu-v6x", "fmu-v4"), default="sitl",
+                   help="sitl (default) or a flight-controller firmware (NuttX; needs px4-nuttx-src.tar.gz)")
+    b.add_argument("--unpatched", action="store_true", help="flight controller: build the pinned tree without the patch")
     b.add_argument("--json", action="store_true")
+    f = sub.add_parser("fmu", help="build px4_fmu-v6x / px4_fmu-v4 patched and unpatched; sizes, stack, "
+                       "firmware objects in qemu, CPU budget")
+    f.add_argument("--board", action="append", choices=("fmu-v6x", "fmu-v4"), default=None,
+                   help="board (repeat; default both)")
+    f.add_argument("--vectors", type=integer(100, 10_000_000), default=100_000, help="cross-check vectors per board")
+    f.add_argument("--no-unpatched", action="store_true", help="skip the unpatched firmware (no size deltas)")
+    f.add_argument("--no-build", action="store_true", help="measure the firmware already built")
+    f.add_argument("--jobs", type=integer(1, 64), default=None, help="compile jobs (default PX4_JOBS or 2)")
+    f.add_argument("--out", default="build/px4/fmu", help="summary.json / summary.md go here")
+    f.add_argument("--json", action="store_true")
     r = sub.add_parser("run", help="start the patched PX4 SITL headless and print its ports")
     r.add_argument("--speed", type=speed, default=1.0, help="PX4_SIM_SPEED_FACTOR (default 1)")
     r.add_argument("--workdir", default="build/px4/runs/run", help="PX4 working directory (emptied first)")
@@ -82,9 +97,14 @@ def run(args: argparse.Namespace) -> int:
 def _build(args: argparse.Namespace) -> int:
     from dataclasses import asdict, replace
 
-    from bambi_fw.px4.build import build, default_config
+    from bambi_fw.px4.build import build, default_config, fmu_config
 
-    cfg = default_config()
+    if args.board == "sitl":
+        if args.unpatched:
+            raise ValueError("--unpatched: only for a flight-controller board (--board fmu-v6x or fmu-v4)")
+        cfg = default_config()
+    else:
+        cfg = fmu_config(args.board, patched=not args.unpatched)
     if args.jobs:
         cfg = replace(cfg, jobs=args.jobs)
     res = build(cfg)
@@ -176,4 +196,22 @@ def _demo(args: argparse.Namespace) -> int:
     return 0 if s.get("ok") else 1
 
 
-_ACTIONS = {"build": _build, "run": _run, "house": _house, "replay": _replay, "mavsdk": _mavsdk, "demo": _demo}
+def _fmu(args: argparse.Namespace) -> int:
+    from bambi_fw.px4.fmu import FmuError, run
+
+    boards = tuple(dict.fromkeys(args.board or ("fmu-v6x", "fmu-v4")))
+    try:
+        doc = run(boards, n_vectors=args.vectors, build=not args.no_build, unpatched=not args.no_unpatched,
+                  jobs=args.jobs, out_dir=Path(args.out),
+                  say=lambda m: print(f"[fmu] {m}", file=sys.stderr, flush=True))
+    except FmuError as exc:
+        print(f"bambi-fw px4 fmu: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps(doc, indent=1))
+    else:
+        print((Path(args.out) / "summary.md").read_text())
+    return 0 if doc["ok"] else 1
+
+
+_ACTIONS = {"fmu": _fmu, "build": _build, "run": _run, "house": _house, "replay": _replay, "mavsdk": _mavsdk, "demo": _demo}

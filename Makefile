@@ -68,6 +68,11 @@ check-native: gen
 	  done; \
 	  echo "native/ clean with $$cc (freestanding, -Werror)"; \
 	done
+	@# the Cortex-M compiler sees the scalar paths (no SSE2) and uint32_t as unsigned long, as in PX4's NuttX build
+	@for f in native/src/*.c; do \
+	  arm-none-eabi-gcc $(CFLAGS_STRICT) -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -ffreestanding \
+	    -Inative/include -isystem native/generated -c $$f -o /tmp/bf_check_arm.o || exit 1; \
+	done; echo "native/ clean with arm-none-eabi-gcc (freestanding, -Werror)"
 
 # ~5 min on 2 cores: the avoidance table, the two simulator scenarios (~15 s), then the whole
 # mission over MAVLink (SITL + companion + scripted ground station at 4x, report in out/mission/)

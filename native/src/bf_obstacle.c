@@ -230,7 +230,8 @@ BF_ALWAYS_INLINE void bf_scan_sums(const bf_obstacle_msg_t *msg, const bf_obstac
     out->sum_x = (x[0] + x[1]) + (x[2] + x[3]);
     out->sum_y = (y[0] + y[1]) + (y[2] + y[3]);
     out->weight_sum = square ? (w[0] + w[1]) + (w[2] + w[3]) : 0.0f;
-    out->nearest_cm = (float)bf_min_u32(n0, n1);
+    const uint32_t nearest_cm = bf_min_u32(n0, n1); /* a variable: -Wbad-function-cast (PX4) */
+    out->nearest_cm = (float)nearest_cm;
     out->valid_count = count;
 }
 #define BF_SCAN_SUMS bf_scan_sums

@@ -190,6 +190,10 @@ class StackReport:
     hook_frame: int | None
     hook_worst_case: int | None
     same_code: bool
+    #: MulticopterPositionControl::Run()'s own frame (it calls the hook), bytes
+    run_frame: int | None = None
+    #: the stack of the work queue mc_pos_control runs on (wq:nav_and_controllers), bytes
+    wq_stack: int | None = None
 
 
 def stack_usage(cfg: Px4BuildConfig, work: Path) -> StackReport:
@@ -222,7 +226,24 @@ def stack_usage(cfg: Px4BuildConfig, work: Path) -> StackReport:
     called = ("bf_avoidance_init", "bf_avoidance_ingest", "bf_avoidance_thrust", "bf_avoidance_apply",
               "bf_avoidance_get_report")
     hook_worst = None if hook_frame is None else hook_frame + max(pub[f].worst_case for f in called if f in pub)
-    return StackReport(worst_case={k: v.worst_case for k, v in pub.items()},
+    run_frame = None
+    for e in compile_entries(cfg, "/modules__mc_pos_control.dir/"):
+        if e.source.name != "MulticopterPositionControl.cpp":
+            continue
+        obj = work / "MulticopterPositionControl.o"
+        args = _with_output(_compiler_args(e.args), obj)
+        args[1:1] = ["-fstack-usage"]
+        _run(args, cwd=e.directory)
+        for line in obj.with_suffix(".su").read_text().splitlines():
+            name, size = line.split("\t")[0], int(line.split("\t")[1])
+            if "MulticopterPositionControl::Run()" in name:  # the function, not its 8-byte thunk
+                run_frame = max(run_frame or 0, size)
+    wq = None
+    header = cfg.build_dir / "px4_boardconfig.h"
+    if header.is_file():
+        m = re.search(r"#define CONFIG_WQ_NAV_AND_CONTROLLERS_STACKSIZE (\d+)", header.read_text())
+        wq = int(m.group(1)) if m else None
+    return StackReport(run_frame=run_frame, wq_stack=wq, worst_case={k: v.worst_case for k, v in pub.items()},
                        frames={k: v.frame for k, v in pub.items()},
                        qualifiers={k: v.qualifier for k, v in pub.items()},
                        unresolved={k: list(v.unresolved) for k, v in pub.items() if v.unresolved},

@@ -84,3 +84,14 @@ def test_module_has_no_data_and_stack_options_keep_the_code(board: str, tmp_path
         assert st.worst_case[fn] >= st.frames[fn] > 0 and st.qualifiers[fn] == "static"
         assert fn not in st.unresolved
     assert st.hook_frame is not None and st.hook_worst_case > st.worst_case["bf_avoidance_apply"]
+
+
+def test_without_the_overrides_px4s_flags_change_the_bits(tmp_path: Path) -> None:
+    # the same commands minus the module's float overrides: -freciprocal-math and friends then
+    # change results, so the bit-exact check above can fail and the overrides are what it proves
+    from bambi_fw.px4.fmu import check_firmware_objects, without_overrides
+
+    cfg = _cfg("fmu-v6x")
+    objs = without_overrides(cfg, tmp_path / "objs")
+    chk = check_firmware_objects(cfg, 3_000, seed=1818, work=tmp_path / "run", objects=objs)
+    assert chk.mismatches > 0.05 * chk.n_cycles

@@ -234,10 +234,14 @@ def stack_usage(cfg: Px4BuildConfig, work: Path) -> StackReport:
         args = _with_output(_compiler_args(e.args), obj)
         args[1:1] = ["-fstack-usage"]
         _run(args, cwd=e.directory)
-        for line in obj.with_suffix(".su").read_text().splitlines():
-            name, size = line.split("\t")[0], int(line.split("\t")[1])
-            if "MulticopterPositionControl::Run()" in name:  # the function, not its 8-byte thunk
-                run_frame = max(run_frame or 0, size)
+        rows = [(ln.split("\t")[0], int(ln.split("\t")[1])) for ln in obj.with_suffix(".su").read_text().splitlines()]
+        def loc(n: str) -> str:
+            m = re.match(r"^(.*?:\d+:\d+):", n)
+            return m.group(1) if m else n
+
+        where = next((loc(n) for n, _ in rows if n.endswith("MulticopterPositionControl::Run()")), None)
+        # gcc splits Run() into a wrapper and a ".part.0" clone at the same source line: the chain is both
+        run_frame = sum(sz for n, sz in rows if loc(n) == where) if where else None
     wq = None
     header = cfg.build_dir / "px4_boardconfig.h"
     if header.is_file():
@@ -432,7 +436,7 @@ def report_board(board: str, n_vectors: int, seed: int = 18, build: bool = True,
     cfgs = {"patched": fmu_config(board)}
     if unpatched:
         cfgs["unpatched"] = fmu_config(board, patched=False)
-    for kind, cfg in cfgs.items():
+    for kind, cfg in list(cfgs.items()):
         if jobs:
             cfg = cfgs[kind] = replace(cfg, jobs=jobs)
         if build:
@@ -441,7 +445,11 @@ def report_board(board: str, n_vectors: int, seed: int = 18, build: bool = True,
             rep.build_s[kind] = res.build_s
             rep.ccache[kind] = {"hits": res.ccache_hits, "misses": res.ccache_misses, "jobs": res.jobs}
         elif built_binary(cfg) is None:
-            raise Px4BuildError(f"{cfg.target} ({kind}) not built: run `make px4-fmu`")
+            if kind == "patched":
+                raise Px4BuildError(f"{cfg.target} ({kind}) not built: run `make px4-fmu`")
+            say(f"{cfg.target} ({kind}) not built: no size deltas for {board}")
+            del cfgs[kind]
+            continue
         else:
             j = cfg.build_dir / "bambi_build.json"
             if j.is_file():
@@ -510,30 +518,42 @@ def run(boards: tuple[str, ...] = FMU_BOARDS, n_vectors: int = 100_000, build: b
 
 
 def markdown(doc: dict[str, Any]) -> str:
-    """The README table from a summary."""
-    rows = ["| board | build [s] patched / unpatched | flash delta [B] (text+data) | RAM delta [B] (data+bss) "
-            "| module .text / hook .text [B] | worst stack [B] ingest / thrust / apply / hook | vectors, mismatches "
-            "| without overrides | insns/cycle: spec scan / no scan / braking / worst single | CPU at 250 Hz: "
-            "worst / typical [%] |",
-            "|---|---|---|---|---|---|---|---|---|---|"]
-    for b, r in doc["boards"].items():
+    """The README tables from a summary: sizes / stack / build, then bits / instructions / CPU."""
+    def n(v: Any) -> str:
+        return "-" if v is None else (f"{v:,}" if isinstance(v, int) else str(v))
+
+    a = ["| board | build [s] patched / unpatched (-j2) | flash delta [B] (text + data) | RAM delta [B] (data + bss) "
+         "| module .text / hook .text [B] | module .data + .bss [B] | worst stack [B]: ingest / thrust / apply "
+         "| hook frame / hook chain / Run() + hook chain, of wq [B] |",
+         "|---|---|---|---|---|---|---|---|"]
+    b = ["| board | vectors (cycles) | mismatches vs host | without the float overrides | insns/cycle spec: no scan "
+         "/ scan / scan braking / rebuild braking / worst single | thesis2018 / eq2018 scan | CPI (TB trace) "
+         "| CPU at 250 Hz: worst single / typical spec [%] |",
+         "|---|---|---|---|---|---|---|---|"]
+    for brd, r in doc["boards"].items():
         d = r["delta"] or {}
-        st = r["stack"]["worst_case"]
-        ins = r["check"]["insns"]["by_kind"]
+        st = r["stack"]
+        wc = st["worst_case"]
         bs = r["build_s"]
+        chain = None if st.get("run_frame") is None or st["hook_worst_case"] is None else \
+            st["run_frame"] + st["hook_worst_case"]
+        a.append(f"| {brd} ({r['mcu']}) | {n(bs.get('patched'))} / {n(bs.get('unpatched'))} "
+                 f"| {n(d['text'] + d['data']) if d else '-'} | {n(d['data'] + d['bss']) if d else '-'} "
+                 f"| {n(r['module_bytes']['module_text'])} / {n(r['module_bytes']['hook_text'])} "
+                 f"| {r['module_bytes']['module_data_bss']} "
+                 f"| {wc.get('bf_avoidance_ingest')} / {wc.get('bf_avoidance_thrust')} / {wc.get('bf_avoidance_apply')} "
+                 f"| {st['hook_frame']} / {st['hook_worst_case']} / {chain} of {st.get('wq_stack')} |")
+        ins = r["check"]["insns"]["by_kind"]
         bud = r["budget"]
-        rows.append(
-            f"| {b} ({r['mcu']}) | {bs.get('patched', '-')} / {bs.get('unpatched', '-')} "
-            f"| {d.get('text', 0) + d.get('data', 0) if d else '-'} | {d.get('data', 0) + d.get('bss', 0) if d else '-'} "
-            f"| {r['module_bytes']['module_text']} / {r['module_bytes']['hook_text']} "
-            f"| {st.get('bf_avoidance_ingest')} / {st.get('bf_avoidance_thrust')} / {st.get('bf_avoidance_apply')} / "
-            f"{r['stack']['hook_worst_case']} "
-            f"| {r['check']['n_cycles']:,}, {r['check']['mismatches']} "
-            f"| {r['check_without_overrides']['mismatches']:,} mismatches "
-            f"| {ins.get('spec_ingest', 0):,.0f} / {ins.get('spec_no_ingest', 0):,.0f} / "
-            f"{ins.get('spec_ingest_braking', 0):,.0f} / {bud['insns_worst_single_cycle']:,} "
-            f"| {bud['share_worst_single_pct']} / {bud['share_spec_typical_pct']} (CPI {bud['cpi']}) |")
-    return "\n".join(rows) + "\n"
+        c, w = r["check"], r["check_without_overrides"]
+        b.append(f"| {brd} | {c['n_vectors']:,} ({c['n_cycles']:,}) | {c['mismatches']} "
+                 f"| {w['mismatches']:,} of {w['n_cycles']:,} cycles differ "
+                 f"| {ins.get('spec_no_ingest', 0):,.0f} / {ins.get('spec_ingest', 0):,.0f} / "
+                 f"{ins.get('spec_ingest_braking', 0):,.0f} / {ins.get('spec_rebuild_braking', 0):,.0f} / "
+                 f"{bud['insns_worst_single_cycle']:,} "
+                 f"| {ins.get('thesis2018_ingest', 0):,.0f} / {ins.get('eq2018_ingest', 0):,.0f} "
+                 f"| {bud['cpi']} | {bud['share_worst_single_pct']} / {bud['share_spec_typical_pct']} |")
+    return "\n".join(a) + "\n\n" + "\n".join(b) + "\n"
 
 
 # ---------------------------------------------------------------- instruction mix (cycles per instruction)

@@ -84,6 +84,11 @@ def test_module_has_no_data_and_stack_options_keep_the_code(board: str, tmp_path
         assert st.worst_case[fn] >= st.frames[fn] > 0 and st.qualifiers[fn] == "static"
         assert fn not in st.unresolved
     assert st.hook_frame is not None and st.hook_worst_case > st.worst_case["bf_avoidance_apply"]
+    # mc_pos_control's Run() and the hook's deepest chain share wq:nav_and_controllers' stack with
+    # the work queue's own frames and interrupt entries: keep them within 60 % of it (the hook's
+    # frame was 808 B with the message and the scan on the stack; they now live in the object)
+    assert st.wq_stack and st.run_frame
+    assert st.run_frame + st.hook_worst_case <= 0.6 * st.wq_stack, (st.run_frame, st.hook_worst_case, st.wq_stack)
 
 
 def test_without_the_overrides_px4s_flags_change_the_bits(tmp_path: Path) -> None:

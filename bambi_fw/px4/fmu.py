@@ -254,6 +254,34 @@ def stack_usage(cfg: Px4BuildConfig, work: Path) -> StackReport:
                        hook_frame=hook_frame, hook_worst_case=hook_worst, same_code=same)
 
 
+def hook_object_bytes(cfg: Px4BuildConfig, work: Path) -> dict[str, int]:
+    """sizeof() of the hook object and of the module state, compiled with the hook's own command
+    (mc_pos_control allocates its instance, which holds the hook, on the heap: this is the RAM
+    the patch adds there, beside the ELF's .data/.bss)."""
+    e = compile_entries(cfg, HOOK_DIR_MARK)[0]
+    work.mkdir(parents=True, exist_ok=True)
+    src = work / "bambi_sizeof.cpp"
+    # arrays of the sizes to measure: nm -S reports them as symbol sizes
+    src.write_text('#include "BambiAvoidance.hpp"\n'
+                   'extern "C" { extern char bambi_sizeof_hook[sizeof(BambiAvoidance)];\n'
+                   'char bambi_sizeof_hook[sizeof(BambiAvoidance)] = {1};\n'
+                   'extern char bambi_sizeof_state[sizeof(bf_avoidance_t)];\n'
+                   'char bambi_sizeof_state[sizeof(bf_avoidance_t)] = {1}; }\n')
+    obj = work / "bambi_sizeof.o"
+    args = _with_output(_compiler_args(e.args), obj)
+    args[args.index("-c") + 1] = str(src)
+    args.insert(1, f"-I{e.source.parent}")
+    _run(args, cwd=e.directory)
+    out: dict[str, int] = {}
+    syms = _run(["arm-none-eabi-nm", "-S", str(obj)])
+    for name in ("bambi_sizeof_hook", "bambi_sizeof_state"):
+        m = re.search(rf"^[0-9a-f]+ ([0-9a-f]+) [A-Za-z] {name}$", syms, re.M)
+        if not m:
+            raise FmuError(f"{obj}: no {name}")
+        out[name.replace("bambi_sizeof_", "")] = int(m.group(1), 16)
+    return out
+
+
 # ---------------------------------------------------------------- firmware objects in qemu
 
 
@@ -416,6 +444,7 @@ class BoardReport:
     section_delta: dict[str, int] = field(default_factory=dict)
     module_symbols: list[dict[str, Any]] = field(default_factory=list)
     module_bytes: dict[str, int] = field(default_factory=dict)
+    heap: dict[str, int] = field(default_factory=dict)
     flag_order: dict[str, bool] = field(default_factory=dict)
     stack: dict[str, Any] = field(default_factory=dict)
     check: dict[str, Any] = field(default_factory=dict)
@@ -481,6 +510,7 @@ def report_board(board: str, n_vectors: int, seed: int = 18, build: bool = True,
         "hook_text": sum(r["size"] for r in rep.module_symbols if r["name"] not in core and r["type"] in "Tt"),
     }
     work = out_dir / board
+    rep.heap = hook_object_bytes(cfg, work / "sizeof")
     say(f"{cfg.target}: stack usage")
     rep.stack = asdict(stack_usage(cfg, work / "stack"))
     say(f"{cfg.target}: firmware objects in qemu, {n_vectors} vectors")
@@ -523,9 +553,10 @@ def markdown(doc: dict[str, Any]) -> str:
         return "-" if v is None else (f"{v:,}" if isinstance(v, int) else str(v))
 
     a = ["| board | build [s] patched / unpatched (-j2) | flash delta [B] (text + data) | RAM delta [B] (data + bss) "
-         "| module .text / hook .text [B] | module .data + .bss [B] | worst stack [B]: ingest / thrust / apply "
+         "| module .text / hook .text [B] | module .data + .bss [B] | heap: hook object (module state) [B] "
+         "| worst stack [B]: ingest / thrust / apply "
          "| hook frame / hook chain / Run() + hook chain, of wq [B] |",
-         "|---|---|---|---|---|---|---|---|"]
+         "|---|---|---|---|---|---|---|---|---|"]
     b = ["| board | vectors (cycles) | mismatches vs host | without the float overrides | insns/cycle spec: no scan "
          "/ scan / scan braking / rebuild braking / worst single | thesis2018 / eq2018 scan | CPI (TB trace) "
          "| CPU at 250 Hz: worst single / typical spec [%] |",
@@ -541,6 +572,7 @@ def markdown(doc: dict[str, Any]) -> str:
                  f"| {n(d['text'] + d['data']) if d else '-'} | {n(d['data'] + d['bss']) if d else '-'} "
                  f"| {n(r['module_bytes']['module_text'])} / {n(r['module_bytes']['hook_text'])} "
                  f"| {r['module_bytes']['module_data_bss']} "
+                 f"| {n(r['heap'].get('hook'))} ({n(r['heap'].get('state'))}) "
                  f"| {wc.get('bf_avoidance_ingest')} / {wc.get('bf_avoidance_thrust')} / {wc.get('bf_avoidance_apply')} "
                  f"| {st['hook_frame']} / {st['hook_worst_case']} / {chain} of {st.get('wq_stack')} |")
         ins = r["check"]["insns"]["by_kind"]

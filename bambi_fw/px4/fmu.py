@@ -122,6 +122,15 @@ def _with_output(args: list[str], obj: Path) -> list[str]:
     return a
 
 
+def nuttx_config_current(cfg: Px4BuildConfig) -> bool:
+    """PX4 configures NuttX inside the source tree (platforms/nuttx/NuttX/nuttx/.config and the
+    headers made from it), so a tree holds one board's configuration at a time: the last board
+    built. Recompiling a board's objects (stack, sizeof) needs its configuration in the tree."""
+    tree = cfg.src_dir / "platforms/nuttx/NuttX/nuttx/.config"
+    mine = cfg.build_dir / "NuttX/nuttx/.config"
+    return tree.is_file() and mine.is_file() and tree.read_bytes() == mine.read_bytes()
+
+
 # ---------------------------------------------------------------- sizes
 
 
@@ -510,6 +519,9 @@ def report_board(board: str, n_vectors: int, seed: int = 18, build: bool = True,
         "hook_text": sum(r["size"] for r in rep.module_symbols if r["name"] not in core and r["type"] in "Tt"),
     }
     work = out_dir / board
+    if not nuttx_config_current(cfg):
+        raise FmuError(f"{cfg.src_dir} holds another board's NuttX configuration (PX4 configures NuttX in the "
+                       f"source tree): build {cfg.target} again (`bambi-fw px4 build --board {board}`), then measure")
     rep.heap = hook_object_bytes(cfg, work / "sizeof")
     say(f"{cfg.target}: stack usage")
     rep.stack = asdict(stack_usage(cfg, work / "stack"))
@@ -536,6 +548,7 @@ def run(boards: tuple[str, ...] = FMU_BOARDS, n_vectors: int = 100_000, build: b
     for b in boards:
         if b not in FMU_BOARDS:
             raise ValueError(f"boards: {b!r} is not one of {', '.join(FMU_BOARDS)}")
+    out_dir = out_dir.resolve()  # the compiles run in PX4's build folder
     out_dir.mkdir(parents=True, exist_ok=True)
     reps = [report_board(b, n_vectors, build=build, unpatched=unpatched, jobs=jobs, say=say, out_dir=out_dir)
             for b in boards]

@@ -72,9 +72,11 @@ def test_firmware_objects_match_host_bit_for_bit(board: str, tmp_path: Path) -> 
 
 @pytest.mark.parametrize("board", BOARDS)
 def test_module_has_no_data_and_stack_options_keep_the_code(board: str, tmp_path: Path) -> None:
-    from bambi_fw.px4.fmu import compile_entries, module_symbols, stack_usage
+    from bambi_fw.px4.fmu import compile_entries, module_symbols, nuttx_config_current, stack_usage
 
     cfg = _cfg(board)
+    if not nuttx_config_current(cfg):
+        pytest.skip(f"the tree holds another board's NuttX configuration: build px4_{board}_bambi again")
     syms = module_symbols(cfg.elf, [e.obj for e in compile_entries(cfg)])
     assert any(s["name"] == "bf_avoidance_apply" for s in syms)
     assert not [s for s in syms if s["type"] in "DdBb"], "module state lives in the caller's struct"

@@ -552,9 +552,14 @@ def run(boards: tuple[str, ...] = FMU_BOARDS, n_vectors: int = 100_000, build: b
     out_dir.mkdir(parents=True, exist_ok=True)
     reps = [report_board(b, n_vectors, build=build, unpatched=unpatched, jobs=jobs, say=say, out_dir=out_dir)
             for b in boards]
-    doc = {"n_vectors": n_vectors, "rate_hz": RATE_HZ, "boards": {r.board: asdict(r) for r in reps},
-           "ok": all(r.check["mismatches"] == 0 and r.stack["same_code"] and all(r.flag_order.values())
-                     for r in reps)}
+    # boards measured earlier stay in the summary (a tree holds one board's NuttX configuration,
+    # so boards may be measured one after the other)
+    old = out_dir / "summary.json"
+    boards = json.loads(old.read_text()).get("boards", {}) if old.is_file() else {}
+    boards.update({r.board: asdict(r) for r in reps})
+    doc = {"n_vectors": n_vectors, "rate_hz": RATE_HZ, "boards": dict(sorted(boards.items(), reverse=True)),
+           "ok": all(r["check"]["mismatches"] == 0 and r["stack"]["same_code"] and all(r["flag_order"].values())
+                     for r in boards.values())}
     (out_dir / "summary.json").write_text(json.dumps(doc, indent=1) + "\n")
     (out_dir / "summary.md").write_text(markdown(doc))
     return doc

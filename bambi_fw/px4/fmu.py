@@ -570,7 +570,7 @@ def markdown(doc: dict[str, Any]) -> str:
     def n(v: Any) -> str:
         return "-" if v is None else (f"{v:,}" if isinstance(v, int) else str(v))
 
-    a = ["| board | build [s] patched / unpatched (-j2) | flash delta [B] (text + data) | RAM delta [B] (data + bss) "
+    a = ["| board | last build [s] patched / unpatched (-j2, ccache) | flash delta [B] (text + data) | RAM delta [B] (data + bss) "
          "| module .text / hook .text [B] | module .data + .bss [B] | heap: hook object (module state) [B] "
          "| worst stack [B]: ingest / thrust / apply "
          "| hook frame / hook chain / Run() + hook chain, of wq [B] |",

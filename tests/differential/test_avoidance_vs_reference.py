@@ -23,6 +23,7 @@ every status code must agree exactly.
 
 from __future__ import annotations
 
+import os
 import zlib
 
 import numpy as np
@@ -33,7 +34,8 @@ from bambi_fw.avoidance import Avoidance, AvoidanceParams
 from bambi_fw.status import Status
 from tests.messages import random_cycle_inputs, random_messages
 
-N_MESSAGES = 100_000
+# BAMBI_DIFF_MESSAGES: smaller for the mutation runs (tests/mutation), full size otherwise
+N_MESSAGES = int(os.environ.get("BAMBI_DIFF_MESSAGES", "100000"))
 ATOL = 1e-6
 BRAKE_RTOL = 2e-6
 TILT = float(np.float32(np.pi / 4))  # the C config holds tilt as float32

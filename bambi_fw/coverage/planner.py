@@ -301,6 +301,7 @@ def plan_coverage(
     arc_step_deg: float = 15.0,
     transit: bool = True,
     max_start_distance_m: float = 2000.0,
+    edge_margin_m: float = 0.0,
 ) -> CoveragePath:
     """Plan a boustrophedon coverage path over ``field`` for ``camera``.
 
@@ -315,6 +316,9 @@ def plan_coverage(
         arc_step_deg: angular step of the semicircle polyline, degrees.
         transit: start at the origin and return to it, at survey height.
         max_start_distance_m: refuse an origin farther than this from the field, metres.
+        edge_margin_m: keep the footprints this far inside the boundary, metres (a hedge or a
+            tree row at the edge that is not flown over); the strip is left out of the lanes
+            and the coverage share is that of the whole field, so it falls below 1.
 
     Returns:
         The path in the origin's NED frame, with its coverage share.
@@ -329,8 +333,16 @@ def plan_coverage(
         raise CoverageInputError(f"arc_step_deg={arc_step_deg!r} is invalid; use (0, 90] deg")
     if lane_heading_deg is not None and not math.isfinite(lane_heading_deg):
         raise CoverageInputError("lane_heading_deg must be finite degrees or None (automatic)")
+    if not (math.isfinite(edge_margin_m) and edge_margin_m >= 0.0):
+        raise CoverageInputError(f"edge_margin_m={edge_margin_m!r} is invalid; use metres >= 0")
     ltp = _resolve_origin(field, origin)
     poly_en = field.polygon_en(ltp)
+    # the lanes are planned over the field less its edge strip; the share is the whole field's
+    plan_en = poly_en.buffer(-edge_margin_m, join_style="mitre") if edge_margin_m > 0.0 else poly_en
+    if plan_en.is_empty or plan_en.geom_type != "Polygon":
+        raise CoverageInputError(
+            f"edge_margin_m={edge_margin_m:g} m leaves no single polygon of the field to fly; "
+            "use a smaller margin")
     start_distance = float(poly_en.distance(shapely.Point(0.0, 0.0)))
     if start_distance > max_start_distance_m:
         raise CoverageInputError(
@@ -338,17 +350,18 @@ def plan_coverage(
             f"{max_start_distance_m:.0f} m); give an origin near the field (the take-off point) "
             "or raise max_start_distance_m"
         )
-    heading = _choose_heading(poly_en, camera) if lane_heading_deg is None else float(lane_heading_deg)
+    heading = _choose_heading(plan_en, camera) if lane_heading_deg is None else float(lane_heading_deg)
     heading = heading % 180.0
     poly_lane = _to_lane_frame(poly_en, heading)
-    _, c_min, _, c_max = poly_lane.bounds
+    plan_lane = _to_lane_frame(plan_en, heading)
+    _, c_min, _, c_max = plan_lane.bounds
     if camera.swath_width_m >= c_max - c_min:
         raise CoverageInputError(
             f"camera footprint ({camera.swath_width_m:.1f} m swath) is wider than the field "
             f"({c_max - c_min:.1f} m across lanes at heading {heading:.0f} deg); lower "
             "Camera.altitude_agl_m or Camera.hfov_deg, or survey the field by hand"
         )
-    lanes = _lane_extents(poly_lane, _lane_centres(poly_lane, camera), camera)
+    lanes = _lane_extents(plan_lane, _lane_centres(plan_lane, camera), camera)
 
     best = None
     for reverse in (False, True):

@@ -181,3 +181,45 @@ def test_bad_plans_are_rejected() -> None:
 def test_bad_camera_names_the_field(kwargs: dict[str, float], name: str) -> None:
     with pytest.raises(CoverageInputError, match=name):
         Camera(**kwargs)
+
+
+def test_edge_strip_left_out_gives_the_hand_computed_share() -> None:
+    # GIVEN the 200 m x 100 m rectangle, a 20 m x 20 m footprint, no overlap, and a 10 m edge
+    # strip left out of the lanes (a hedge along the boundary)
+    field = _field_from_en([(0, 0), (200, 0), (200, 100), (0, 100)])
+    cam = Camera(10.0 / math.tan(math.radians(22.5)), 45.0, 45.0, 0.0)
+    # WHEN planned
+    path = plan_coverage(field, cam, origin=ORIGIN, turn="corner", transit=False, edge_margin_m=10.0)
+    # THEN the lanes tile the inner 180 m x 80 m: 4 east-west lanes at north 20, 40, 60, 80,
+    # from east 20 to 180 (half a footprint inside the inner rectangle)
+    assert path.n_lanes == 4
+    lane_pts = path.waypoints_ned[np.r_[path.segment_is_lane, False] | np.r_[False, path.segment_is_lane]]
+    np.testing.assert_allclose(sorted(set(np.round(lane_pts[:, 0], 6))), [20, 40, 60, 80], atol=0.01)
+    np.testing.assert_allclose([lane_pts[:, 1].min(), lane_pts[:, 1].max()], [20.0, 180.0], atol=0.01)
+    # AND the share is the inner rectangle over the field: 180 * 80 / (200 * 100) = 0.72
+    assert path.coverage_share == pytest.approx(0.72, abs=1e-6)
+    # AND an independent union of footprints laid along the lanes agrees
+    covered = _footprint_union(path).intersection(path.field_en).area / path.field_en.area
+    assert covered == pytest.approx(0.72, abs=0.002)
+
+
+def test_edge_margin_on_a_turned_field_matches_the_footprint_union() -> None:
+    # GIVEN a 160 m x 90 m rectangle turned by 30 deg, the WIRIS camera at 20 m with 20 %
+    # overlap, and a 6 m margin
+    c, s = math.cos(math.radians(30)), math.sin(math.radians(30))
+    corners = [(x * c - y * s + 300, x * s + y * c + 100) for x, y in ((0, 0), (160, 0), (160, 90), (0, 90))]
+    field = _field_from_en(corners)
+    path = plan_coverage(field, Camera(20.0), origin=ORIGIN, edge_margin_m=6.0)
+    covered = _footprint_union(path, step_m=0.5).intersection(path.field_en).area / path.field_en.area
+    # THEN the share is that of the whole field, below 1 by about the strip left out: the
+    # 6 m strip is 2 * 6 * (160 + 90) - 4 * 36 = 2856 m^2 of 14400, and the footprints
+    # reach it only where the lanes overshoot the inner rectangle
+    assert path.coverage_share == pytest.approx(covered, abs=0.003)
+    assert 1.0 - 2856.0 / 14400.0 - 0.01 < path.coverage_share < 0.99
+
+
+@pytest.mark.parametrize("margin", [-1.0, float("nan"), float("inf"), 60.0])
+def test_bad_edge_margin_is_rejected(margin: float) -> None:
+    field = _field_from_en([(0, 0), (200, 0), (200, 100), (0, 100)])
+    with pytest.raises(CoverageInputError, match="edge_margin_m"):
+        plan_coverage(field, Camera(10.0), origin=ORIGIN, edge_margin_m=margin)

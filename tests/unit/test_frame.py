@@ -370,3 +370,39 @@ def test_frame_path_is_freestanding_and_stateless(tmp_path: Path) -> None:
                          "bf_avoidance_apply"}
     # ... and holds no writable state: no .data/.bss symbols (mavgen's channel globals unused)
     assert not [name for kind, name in kinds if kind in "bBdDcC"]
+
+
+def test_frame_path_passes_yaw_and_velocity_like_the_module_called_directly() -> None:
+    # GIVEN one element 3 m ahead (BODY_FRD, Dmax 10 m), yaw 30 deg, closing on it at 3 m/s
+    # and a setpoint of 0.1 towards it; repulsion on (gain 0.1)
+    yaw = math.radians(30.0)
+    u = (math.cos(yaw), math.sin(yaw))  # the element's NED direction
+    vel = (3.0 * u[0], 3.0 * u[1], 0.0)
+    sp = (0.1 * u[0], 0.1 * u[1], -0.5)
+    params = AvoidanceParams(gain=0.1)
+    frame = _scan(distances=[300] + [65535] * 71, max_distance=1000)
+    # WHEN it goes through the frame path
+    (f,) = FrameParser(Avoidance(params), t0_us=1_000_000).feed(
+        frame, yaw_rad=yaw, vel_ned=vel, thrust_sp_ned=sp)
+    # THEN the repulsion is eq. 3.12 on the element's NED bearing yaw + 0: 0.1 (10/3 - 1)
+    # pointing to 210 deg (a frame path ingesting at yaw 0 would push to 180 deg)
+    assert f.ingest_status == Status.BF_OK and f.thrust_status == Status.BF_OK
+    assert math.hypot(*f.thrust_ne) == pytest.approx(0.1 * (10.0 / 3.0 - 1.0), rel=1e-6)
+    assert math.degrees(math.atan2(f.thrust_ne[1], f.thrust_ne[0])) % 360.0 == pytest.approx(210.0, abs=1e-4)
+    # AND the velocity reached the braking layer: 3 m/s at 3 m cannot stop short of d_keep,
+    # so the braked setpoint pushes away at the whole tilt limit, 0.5 tan 45 = 0.5, along -u,
+    # not setpoint + repulsion = (0.1 - 0.2333) u as without a velocity
+    ne = f.thrust_sp_ned[:2]
+    assert f.apply_status == Status.BF_INFO_SATURATED
+    assert ne[0] == pytest.approx(-0.5 * u[0], abs=1e-5) and ne[1] == pytest.approx(-0.5 * u[1], abs=1e-5)
+    # AND every output equals the module fed the same message, yaw and velocity directly
+    ref = Avoidance(params)
+    assert ref.ingest(f.obstacle(), yaw, f.now_us) == Status.BF_OK
+    assert tuple(float(x) for x in ref.thrust(f.now_us, vel)) == f.thrust_ne
+    assert tuple(float(x) for x in ref.apply(sp)) == f.thrust_sp_ned
+    # (and without the velocity the module would not have braked: the case tells them apart)
+    bare = Avoidance(params)
+    bare.ingest(f.obstacle(), yaw, f.now_us)
+    bare.thrust(f.now_us)
+    free = bare.apply(sp)
+    assert free[0] == pytest.approx((0.1 - 0.1 * (10.0 / 3.0 - 1.0)) * u[0], abs=1e-6)

@@ -1,0 +1,318 @@
+"""The companion's state machines against a fake vehicle: abort, DENIED, TEMPORARILY_REJECTED
+and the bounded retries (arming, OFFBOARD), GIVEN/WHEN/THEN, counted on what was sent.
+
+The fake records every command, ACK and STATUSTEXT the controllers send and answers nothing
+by itself: each test decides what the autopilot did, so each count is exact.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pytest
+
+from bambi_fw.companion.flight_controller import FcConfig, FcState, FlightController
+from bambi_fw.companion.mission_controller import McConfig, McState, MissionController
+from bambi_fw.companion.vehicle import Command, VehicleState
+from bambi_fw.mavlink import px4_modes as pm
+from bambi_fw.mavlink.dialect import dialect
+from bambi_fw.trajectory import Trajectory
+
+M = dialect()
+HOME = (46.45, 11.49, 500.0)
+
+
+@dataclass
+class Trigger:
+    """A 2720 COMMAND_LONG as pymavlink hands it over."""
+
+    param1: float
+    param2: float = 10.0
+    param3: float = HOME[0]
+    param4: float = HOME[1] + 0.0003
+    param5: float = HOME[2] + 10.0
+    param6: float = 10.0
+    param7: float = 0.0
+    command: int = int(M.MAV_CMD_BAMBI_START_STOP_MISSION)
+
+    def get_srcSystem(self) -> int:
+        return 255
+
+    def get_srcComponent(self) -> int:
+        return 190
+
+
+@dataclass
+class FakeLink:
+    """The VehicleLink surface the controllers use; nothing is sent anywhere."""
+
+    state: VehicleState = field(default_factory=VehicleState)
+    inbox: list[Any] = field(default_factory=list)
+    commands: list[Command] = field(default_factory=list)
+    acks: list[tuple[int, int]] = field(default_factory=list)  #: (result, result_param2)
+    texts: list[str] = field(default_factory=list)
+    setpoints: int = 0
+    heartbeat_custom_mode: int = 0
+    acks_sent: int = 0
+    upload_result: int | None = None
+    uploads: list[Any] = field(default_factory=list)
+
+    # -- what the controllers call --------------------------------------------------------
+    def command(self, command: int, *params: float, tries: int = 3) -> Command:
+        c = Command(int(command), tuple(float(p) for p in params), tries=tries)
+        self.commands.append(c)
+        return c
+
+    def arm(self) -> Command:
+        return self.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1.0, tries=1)
+
+    def takeoff(self, alt_amsl_m: float) -> Command:
+        return self.command(M.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, math.nan, math.nan, math.nan, alt_amsl_m)
+
+    def set_mode(self, mode: pm.Px4Mode) -> Command:
+        return self.command(M.MAV_CMD_DO_SET_MODE, *pm.set_mode_params(mode))
+
+    def upload_waypoints(self, wps: list[tuple[float, float, float]]) -> None:
+        self.uploads.append(wps)
+
+    def send_setpoint(self, *args: Any) -> None:
+        self.setpoints += 1
+
+    def statustext(self, severity: int, text: str) -> None:
+        self.texts.append(text)
+
+    def ack(self, msg: Any, result: int, result_param2: int = 0) -> None:
+        self.acks_sent += 1
+        self.acks.append((int(result), int(result_param2)))
+
+    def heartbeat_now(self) -> None:
+        pass
+
+    def drop_exchanges(self) -> None:
+        self.commands.clear()
+
+    # -- test side ------------------------------------------------------------------------
+    def answer_last(self, result: int) -> Command:
+        c = self.commands[-1]
+        c.sent, c.result = max(c.sent, 1), int(result)
+        return c
+
+    def modes_requested(self) -> list[pm.Px4Mode]:
+        # DO_SET_MODE: param2 = PX4 main mode, param3 = AUTO sub-mode (PX4's commander)
+        return [pm.Px4Mode(pm.MainMode(int(c.params[1])), pm.AutoSubMode(int(c.params[2])))
+                for c in self.commands if c.command == M.MAV_CMD_DO_SET_MODE]
+
+
+def _on_ground(link: FakeLink) -> None:
+    st = link.state
+    st.heartbeat_wall = 0.0
+    st.landed_state = 1  # MAV_LANDED_STATE_ON_GROUND
+    st.lat_deg, st.lon_deg, st.alt_amsl_m, st.rel_alt_m = HOME[0], HOME[1], HOME[2], 0.0
+    st.home = st.origin = HOME
+    st.mode = pm.LOITER
+
+
+def _ready(cfg: McConfig | None = None) -> tuple[MissionController, FakeLink]:
+    link = FakeLink()
+    _on_ground(link)
+    mc = MissionController(link, cfg or McConfig())  # type: ignore[arg-type]
+    mc.tick()
+    assert mc.state is McState.READY
+    return mc, link
+
+
+def _send(mc: MissionController, link: FakeLink, trig: Trigger) -> tuple[int, int]:
+    link.inbox.append(trig)
+    n = len(link.acks)
+    mc.tick()
+    assert len(link.acks) == n + 1, "every trigger gets exactly one COMMAND_ACK"
+    return link.acks[-1]
+
+
+def _step(mc: MissionController, link: FakeLink, dt: float = 0.02, n: int = 1) -> None:
+    for _ in range(n):
+        link.state.t_s = round(link.state.t_s + dt, 9)
+        mc.tick()
+
+
+# ---- the trigger's answers -----------------------------------------------------------------
+
+@pytest.mark.parametrize("p1", [2.0, 0.5, -1.0, math.nan, math.inf])
+def test_start_flag_other_than_0_or_1_is_denied_naming_param1(p1: float) -> None:
+    # GIVEN a ready companion WHEN param1 is neither 0 (stop) nor 1 (start)
+    mc, link = _ready()
+    result, index = _send(mc, link, Trigger(p1))
+    # THEN DENIED, result_param2 = 1, a STATUSTEXT naming "start", nothing started
+    assert (result, index) == (M.MAV_RESULT_DENIED, 1)
+    assert "start" in link.texts[-1] and link.texts[-1].startswith("BB denied")
+    assert mc.state is McState.READY and mc.denied == 1 and link.commands == []
+
+
+def test_second_start_while_busy_is_temporarily_rejected() -> None:
+    # GIVEN a companion that accepted a start and is arming
+    mc, link = _ready()
+    assert _send(mc, link, Trigger(1.0)) == (M.MAV_RESULT_ACCEPTED, 0)
+    assert mc.state is McState.ARMING
+    arms = len(link.commands)
+    # WHEN a second start arrives
+    result, _ = _send(mc, link, Trigger(1.0))
+    # THEN it is TEMPORARILY_REJECTED and the running mission is untouched
+    assert result == M.MAV_RESULT_TEMPORARILY_REJECTED
+    assert mc.state is McState.ARMING and mc.aborts == 0 and len(link.commands) == arms
+
+
+def test_start_before_home_is_known_is_temporarily_rejected() -> None:
+    # GIVEN a companion whose vehicle has not sent HOME_POSITION yet
+    link = FakeLink()
+    _on_ground(link)
+    link.state.home = None
+    mc = MissionController(link, McConfig())  # type: ignore[arg-type]
+    mc.tick()
+    # WHEN a (valid) start arrives THEN it is TEMPORARILY_REJECTED, nothing is commanded
+    result, _ = _send(mc, link, Trigger(1.0))
+    assert result == M.MAV_RESULT_TEMPORARILY_REJECTED
+    assert link.commands == [] and mc.state is not McState.ARMING
+
+
+# ---- abort (param1 = 0) from each kind of state ----------------------------------------------
+
+def test_abort_while_arming_returns_to_ready_without_a_mode_change() -> None:
+    mc, link = _ready()
+    _send(mc, link, Trigger(1.0))
+    # WHEN a stop arrives while arming THEN ACCEPTED, READY again, no mode requested
+    assert _send(mc, link, Trigger(0.0, *(math.nan,) * 6)) == (M.MAV_RESULT_ACCEPTED, 0)
+    assert mc.state is McState.READY and mc.aborts == 1
+    assert link.modes_requested() == []
+
+
+def test_abort_during_take_off_lands() -> None:
+    mc, link = _ready()
+    _send(mc, link, Trigger(1.0))
+    link.answer_last(M.MAV_RESULT_ACCEPTED)
+    link.state.armed = True
+    _step(mc, link)
+    assert mc.state is McState.TAKING_OFF
+    # WHEN a stop arrives on the way up THEN ACCEPTED, AUTO.LAND requested, LANDING
+    assert _send(mc, link, Trigger(0.0))[0] == M.MAV_RESULT_ACCEPTED
+    assert mc.state is McState.LANDING and link.modes_requested()[-1] == pm.LAND
+
+
+@pytest.mark.parametrize("state", [McState.REACHING_MISSION_START_POINT, McState.COVERAGE_FLIGHT])
+def test_abort_in_the_air_returns_home(state: McState) -> None:
+    # GIVEN a companion in the air in a mission state, the flight controller streaming
+    mc, link = _ready()
+    mc.state = state
+    link.state.armed, link.state.landed_state = True, 2
+    # WHEN a stop arrives
+    assert _send(mc, link, Trigger(0.0))[0] == M.MAV_RESULT_ACCEPTED
+    # THEN AUTO.RTL is requested, the flight controller is reset, and once on the ground and
+    # disarmed the companion is READY, with no mission counted as completed
+    assert mc.state is McState.MISSION_CANCELLING_RTL and link.modes_requested() == [pm.RTL]
+    assert mc.fc.state is FcState.READY
+    link.state.armed, link.state.landed_state = False, 1
+    _step(mc, link)
+    assert mc.state is McState.READY and mc.missions_completed == 0
+
+
+def test_stop_is_accepted_whatever_the_other_parameters_hold() -> None:
+    mc, link = _ready()
+    _send(mc, link, Trigger(1.0))
+    bad = Trigger(0.0, math.nan, 1e30, -1e30, math.inf, -5.0, math.nan)
+    assert _send(mc, link, bad) == (M.MAV_RESULT_ACCEPTED, 0)
+    assert mc.state is McState.READY
+
+
+# ---- bounded retries -------------------------------------------------------------------------
+
+def test_arming_is_tried_max_arming_tries_times_then_given_up() -> None:
+    # GIVEN an autopilot that refuses every ARM, 3 tries allowed, 2 s apart
+    mc, link = _ready(McConfig(max_arming_tries=3, arm_interval_s=2.0))
+    _send(mc, link, Trigger(1.0))
+    arms = lambda: [c for c in link.commands if c.command == M.MAV_CMD_COMPONENT_ARM_DISARM]  # noqa: E731
+    assert len(arms()) == 1
+    link.answer_last(M.MAV_RESULT_TEMPORARILY_REJECTED)
+    # WHEN less than the interval has passed THEN no new try
+    _step(mc, link, dt=0.5, n=3)
+    assert len(arms()) == 1
+    # WHEN each try is refused and the interval passes THEN exactly 3 tries, then READY
+    for k in (2, 3):
+        _step(mc, link, dt=0.5, n=1)
+        assert len(arms()) == k
+        link.answer_last(M.MAV_RESULT_TEMPORARILY_REJECTED)
+        _step(mc, link, dt=0.5, n=3)
+    _step(mc, link, dt=0.5, n=2)
+    assert len(arms()) == 3 and mc.state is McState.READY
+    assert "arming failed" in link.texts[-1]
+
+
+def _trajectory(n: int = 200) -> Trajectory:
+    t = np.arange(n) / 50.0
+    pos = np.column_stack([t, np.zeros(n), np.full(n, -10.0)])
+    z = np.zeros((n, 3))
+    vel = np.tile([1.0, 0.0, 0.0], (n, 1))
+    return Trajectory(t_s=t, pos_ned=pos, vel_ned=vel, acc_ned=z, yaw_rad=np.zeros(n),
+                      yaw_rate_rad_s=np.zeros(n), rate_hz=50.0, jerk_ned=z, acc_ff_ned=z)
+
+
+def _fc(cfg: FcConfig) -> tuple[FlightController, FakeLink]:
+    link = FakeLink()
+    link.state.pos_ned = np.array([0.0, 0.0, -10.0])
+    link.state.vel_ned = np.zeros(3)
+    link.state.mode = pm.LOITER
+    fc = FlightController(link, cfg)  # type: ignore[arg-type]
+    assert fc.start(_trajectory())
+    return fc, link
+
+
+def _fc_step(fc: FlightController, link: FakeLink, n: int, dt: float = 0.1) -> None:
+    for _ in range(n):
+        link.state.t_s = round(link.state.t_s + dt, 9)
+        fc.tick()
+
+
+def test_offboard_is_requested_max_offboard_tries_times_then_failed() -> None:
+    # GIVEN an autopilot that never enters OFFBOARD; 4 tries, 1 s each, 0.5 s of first points
+    fc, link = _fc(FcConfig(first_points_s=0.5, mode_change_timeout_s=1.0, max_offboard_tries=4))
+    # WHEN time runs on for 10 s
+    _fc_step(fc, link, 100)
+    # THEN exactly 4 OFFBOARD requests, 1 s apart, then FAILED; the start setpoint streamed
+    # all along (PX4 needs it before and during the switch)
+    assert link.modes_requested() == [pm.OFFBOARD] * 4
+    assert fc.state is FcState.FAILED
+    assert [round(t, 6) for t, s in fc.events if s == "WAITING_FOR_MODE_CHANGE"] == [0.5, 1.5, 2.5, 3.5]
+    assert link.setpoints == 45  # 0.1 .. 4.5 s: the failure comes at 4.5 s (no setpoint after)
+
+
+def test_offboard_loss_hovers_re_requests_and_resumes_within_the_bound() -> None:
+    # GIVEN a flight in OFFBOARD
+    fc, link = _fc(FcConfig(first_points_s=0.2, mode_change_timeout_s=1.0, max_offboard_tries=3))
+    _fc_step(fc, link, 3)
+    link.state.mode = pm.OFFBOARD
+    _fc_step(fc, link, 2)
+    assert fc.state is FcState.FLYING
+    before = len(link.modes_requested())
+    # WHEN the autopilot leaves OFFBOARD (its failsafe) for 2.5 s
+    link.state.mode = pm.LOITER
+    _fc_step(fc, link, 25)
+    # THEN HOVERING, with one re-request per second: 2 in 2.5 s
+    assert fc.state is FcState.HOVERING and fc.offboard_losses == 1
+    assert len(link.modes_requested()) - before == 2
+    # WHEN OFFBOARD is back THEN it flies on
+    link.state.mode = pm.OFFBOARD
+    _fc_step(fc, link, 1)
+    assert fc.state is FcState.FLYING
+
+
+def test_offboard_loss_that_lasts_ends_failed_after_the_bounded_re_requests() -> None:
+    fc, link = _fc(FcConfig(first_points_s=0.2, mode_change_timeout_s=1.0, max_offboard_tries=3))
+    _fc_step(fc, link, 3)
+    link.state.mode = pm.OFFBOARD
+    _fc_step(fc, link, 2)
+    before = len(link.modes_requested())
+    link.state.mode = pm.LOITER
+    _fc_step(fc, link, 100)
+    # 3 re-requests after the loss (the tries start again from 0 on entering HOVERING), then FAILED
+    assert len(link.modes_requested()) - before == 3 and fc.state is FcState.FAILED

@@ -42,9 +42,10 @@ C_TESTS: list[str] = [
 ]
 
 #: the selection mutmut traces and draws from (in-process tests only: a subprocess imports the
-#: unmutated package, so it could only slow a run down)
+#: unmutated package, so it could only slow a run down). The C-vs-reference differentials are
+#: left out: they check the C core, which no Python mutant changes, and cost a minute a mutant
 PYTHON_TESTS: list[str] = [
-    "tests/unit", "tests/property", "tests/differential",
+    "tests/unit", "tests/property", "tests/differential/test_frame_pymavlink.py",
     "tests/integration/test_companion_supervision.py", "tests/integration/test_campaign.py",
     "tests/integration/test_trajectory_cli.py",
 ]

@@ -315,3 +315,35 @@ def test_every_status_code_can_be_produced() -> None:
         setattr(cfg, field, value)
         seen.add(lib.bf_avoidance_config_check(cfg))
     assert seen >= set(int(s) for s in Status), sorted(set(int(s) for s in Status) - seen)
+
+
+# GIVEN one obstacle 2 m away at bearing 45 deg (Dmax 6 m, K = 1, filter off, hover 0.5),
+# WHEN the vehicle moves at (3, 1) m/s, THEN eq. 3.9 adds a = v0^2 / (2 d) with v0 the closing
+# speed (3 + 1) / sqrt(2): a = 8 / 4 = 2 m/s^2, times approach_gain * hover / g in thrust.
+@pytest.mark.parametrize("profile", ["eq2018", "spec"])
+@pytest.mark.parametrize("approach_gain", [1.0, 0.5])
+def test_approach_term_of_eq_3_9_by_hand(profile: str, approach_gain: float) -> None:
+    msg = scan({9: 200}, increment_deg=5)
+    u = np.array([math.cos(math.radians(45.0)), math.sin(math.radians(45.0))])
+    av = Avoidance(AvoidanceParams(profile=profile, gain=1.0, approach_gain=approach_gain,
+                                   hover_thrust=0.5, filter_cutoff_hz=0.0))
+    assert av.ingest(msg, 0.0, 1_000) == Status.BF_OK
+    term = approach_gain * 2.0 * 0.5 / 9.80665
+    np.testing.assert_allclose(av.thrust(1_000, (3.0, 1.0, 0.0)), -(2.0 + term) * u, atol=2e-6)
+    # moving away, or across the bearing, adds nothing (v0 <= 0)
+    np.testing.assert_allclose(av.thrust(1_000, (-3.0, -1.0, 0.0)), -2.0 * u, atol=2e-6)
+    np.testing.assert_allclose(av.thrust(1_000, (1.0, -1.0, 0.0)), -2.0 * u, atol=2e-6)
+    # without a velocity, nothing either
+    np.testing.assert_allclose(av.thrust(1_000), -2.0 * u, atol=2e-6)
+    # and the term grows with 1/d: the same speed at 1 m (magnitude 6/1 - 1 = 5) gives a = 4
+    av.ingest(scan({9: 100}, increment_deg=5), 0.0, 2_000)
+    np.testing.assert_allclose(av.thrust(2_000, (3.0, 1.0, 0.0)), -(5.0 + 2.0 * term) * u, atol=4e-6)
+
+
+def test_approach_term_needs_a_reading_inside_the_range() -> None:
+    # GIVEN eq2018 with the approach term, a scan with an obstacle, then one with none in range
+    av = Avoidance(AvoidanceParams(profile="eq2018", gain=1.0, approach_gain=1.0))
+    av.ingest(scan({0: 200}, increment_deg=5), 0.0, 1_000)
+    av.ingest(scan({}, increment_deg=5), 0.0, 2_000)
+    # WHEN closing fast on the held direction THEN no braking term is added to the zero push
+    np.testing.assert_allclose(av.thrust(2_000, (5.0, 0.0, 0.0)), [0.0, 0.0], atol=1e-9)

@@ -16,6 +16,7 @@ from bambi_fw.coverage import (
     CoverageInputError,
     CoveragePath,
     Field,
+    PointObstacle,
     load_sample_field,
     plan_coverage,
     sample_home_lat_lon_deg,
@@ -150,9 +151,9 @@ def test_bad_fields_are_rejected() -> None:
         Field.from_lonlat(np.zeros((0, 2)))
     with pytest.raises(CoverageInputError, match="empty or degenerate"):
         Field.from_lonlat([[11.0, 46.0], [11.0, 46.0], [11.001, 46.0]])
-    with pytest.raises(CoverageInputError, match="holes"):
-        Field.from_geojson(
-            {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 0]], [[0.1, 0.1], [0.2, 0.1], [0.2, 0.2], [0.1, 0.1]]]}
+    with pytest.raises(CoverageInputError, match="holes lie inside"):
+        Field.from_geojson(  # a hole outside its parcel
+            {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 0]], [[2.1, 2.1], [2.2, 2.1], [2.2, 2.2], [2.1, 2.1]]]}
         )
     with pytest.raises(CoverageInputError, match="lon, lat"):
         Field.from_lonlat([[46.0, 11.0], [46.0, 95.0], [46.1, 11.0]])
@@ -160,8 +161,9 @@ def test_bad_fields_are_rejected() -> None:
 
 def test_bad_plans_are_rejected() -> None:
     field = _field_from_en([(0, 0), (60, 0), (60, 30), (0, 30)])
-    with pytest.raises(CoverageInputError, match="wider than the field"):
-        plan_coverage(field, Camera(60.0), origin=ORIGIN)
+    # A field narrower than one footprint is flown as one centre lane, not refused.
+    one = plan_coverage(field, Camera(60.0), origin=ORIGIN)
+    assert one.n_lanes == 1 and one.coverage_share > 0.995
     far = LocalTangentPlane(46.60, 11.49, 0.0)  # ~17 km north
     with pytest.raises(CoverageInputError, match="max_start_distance_m"):
         plan_coverage(field, Camera(5.0), origin=far)
@@ -183,43 +185,41 @@ def test_bad_camera_names_the_field(kwargs: dict[str, float], name: str) -> None
         Camera(**kwargs)
 
 
-def test_edge_strip_left_out_gives_the_hand_computed_share() -> None:
-    # GIVEN the 200 m x 100 m rectangle, a 20 m x 20 m footprint, no overlap, and a 10 m edge
-    # strip left out of the lanes (a hedge along the boundary)
+def test_strip_left_out_by_a_no_fly_margin_gives_the_hand_computed_share() -> None:
+    # GIVEN the 200 m x 100 m rectangle, a 20 m x 20 m footprint, no overlap, and a no-fly
+    # strip along the north edge (north 90..100, a hedge) kept 10 m clear: the lanes are laid
+    # over north 0..80, the share is counted over the field less the no-fly strip (north 0..90)
     field = _field_from_en([(0, 0), (200, 0), (200, 100), (0, 100)])
-    cam = Camera(10.0 / math.tan(math.radians(22.5)), 45.0, 45.0, 0.0)
-    # WHEN planned
-    path = plan_coverage(field, cam, origin=ORIGIN, turn="corner", transit=False, edge_margin_m=10.0)
-    # THEN the lanes tile the inner 180 m x 80 m: 4 east-west lanes at north 20, 40, 60, 80,
-    # from east 20 to 180 (half a footprint inside the inner rectangle)
+    hedge = _field_from_en([(0, 90), (200, 90), (200, 100), (0, 100)])
+    cam = Camera(10.0 / math.tan(math.radians(22.5)), 45.0, 45.0, 0.0, 0.0)
+    # WHEN planned with east-west lanes
+    path = plan_coverage(field, cam, origin=ORIGIN, turn="corner", transit=False, lane_heading_deg=90.0,
+                         exclusions=[hedge], obstacle_margin_m=10.0)
+    # THEN 4 lanes at north 10, 30, 50, 70 from east 10 to 190 (half a footprint inside)
     assert path.n_lanes == 4
     lane_pts = path.waypoints_ned[np.r_[path.segment_is_lane, False] | np.r_[False, path.segment_is_lane]]
-    np.testing.assert_allclose(sorted(set(np.round(lane_pts[:, 0], 6))), [20, 40, 60, 80], atol=0.01)
-    np.testing.assert_allclose([lane_pts[:, 1].min(), lane_pts[:, 1].max()], [20.0, 180.0], atol=0.01)
-    # AND the share is the inner rectangle over the field: 180 * 80 / (200 * 100) = 0.72
-    assert path.coverage_share == pytest.approx(0.72, abs=1e-6)
+    np.testing.assert_allclose(sorted(set(np.round(lane_pts[:, 0], 3))), [10, 30, 50, 70], atol=0.01)
+    np.testing.assert_allclose([lane_pts[:, 1].min(), lane_pts[:, 1].max()], [10.0, 190.0], atol=0.01)
+    # AND the share is 200 * 80 covered over 200 * 90 surveyable: 8/9
+    assert path.field_en.area == pytest.approx(200.0 * 90.0, rel=1e-4)
+    assert path.coverage_share == pytest.approx(8.0 / 9.0, abs=1e-4)
     # AND an independent union of footprints laid along the lanes agrees
     covered = _footprint_union(path).intersection(path.field_en).area / path.field_en.area
-    assert covered == pytest.approx(0.72, abs=0.002)
+    assert covered == pytest.approx(8.0 / 9.0, abs=0.002)
 
 
-def test_edge_margin_on_a_turned_field_matches_the_footprint_union() -> None:
+def test_pole_margin_on_a_turned_field_matches_the_footprint_union() -> None:
     # GIVEN a 160 m x 90 m rectangle turned by 30 deg, the WIRIS camera at 20 m with 20 %
-    # overlap, and a 6 m margin
+    # overlap, and a pole in the middle kept 15 m clear
     c, s = math.cos(math.radians(30)), math.sin(math.radians(30))
     corners = [(x * c - y * s + 300, x * s + y * c + 100) for x, y in ((0, 0), (160, 0), (160, 90), (0, 90))]
     field = _field_from_en(corners)
-    path = plan_coverage(field, Camera(20.0), origin=ORIGIN, edge_margin_m=6.0)
+    mid = ORIGIN.from_enu(np.array([[80 * c - 45 * s + 300, 80 * s + 45 * c + 100, 0.0]]))
+    pole = PointObstacle(float(mid[0][0]), float(mid[1][0]), radius_m=1.0)
+    path = plan_coverage(field, Camera(20.0), origin=ORIGIN, obstacles=[pole], obstacle_margin_m=15.0)
     covered = _footprint_union(path, step_m=0.5).intersection(path.field_en).area / path.field_en.area
-    # THEN the share is that of the whole field, below 1 by about the strip left out: the
-    # 6 m strip is 2 * 6 * (160 + 90) - 4 * 36 = 2856 m^2 of 14400, and the footprints
-    # reach it only where the lanes overshoot the inner rectangle
+    # THEN the reported share is that of the frames actually flown, below 1: the lanes break
+    # off 16 m around the pole; the disc alone is pi * 16^2 = 804 m^2 of the 14400 m^2, and
+    # footprints of the lanes beside and the lane ends reach into part of it
     assert path.coverage_share == pytest.approx(covered, abs=0.003)
-    assert 1.0 - 2856.0 / 14400.0 - 0.01 < path.coverage_share < 0.99
-
-
-@pytest.mark.parametrize("margin", [-1.0, float("nan"), float("inf"), 60.0])
-def test_bad_edge_margin_is_rejected(margin: float) -> None:
-    field = _field_from_en([(0, 0), (200, 0), (200, 100), (0, 100)])
-    with pytest.raises(CoverageInputError, match="edge_margin_m"):
-        plan_coverage(field, Camera(10.0), origin=ORIGIN, edge_margin_m=margin)
+    assert 1.0 - 804.0 / 14400.0 - 0.01 < path.coverage_share < 0.995

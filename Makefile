@@ -13,7 +13,7 @@ CFLAGS_STRICT := -std=c99 -O2 -Wall -Wextra -Wdouble-promotion -Wconversion -Wfl
                  -Wshadow -Wstrict-prototypes -Werror -ffp-contract=off -fno-math-errno
 
 .PHONY: help deps-apt venv install gen check-native demo test test-fast clean cross-check bench \
-        fuzz fuzz-smoke campaign robustness conformance px4-sitl px4-sitl-if-available px4-demo
+        fuzz fuzz-smoke campaign robustness conformance mutate px4-sitl px4-sitl-if-available px4-demo
 
 help:
 	@echo "make demo          main job: the Bambi mission over MAVLink on the sample field (out/mission/)"
@@ -25,6 +25,7 @@ help:
 	@echo "make campaign      full space, envelope-physics + 2 fixed envelopes, 10,000 encounters x 4 profiles each, 2-worker Dask LocalCluster (build/campaign/)"
 	@echo "make robustness    full fault-injection suites: kill -9 of the companion in every state, 100 stateful"
 	@echo "                   protocol sequences, 20 kill -9 rounds of a campaign (make test runs them at smoke size)"
+	@echo "make mutate        mutation testing, C and Python, report per module (build/mutation/; hours on 2 cores)"
 	@echo "make conformance   SITL scenarios on every backend (PX4 SITL too when built), README table"
 	@echo "make px4-sitl      patched PX4 SITL (SIH): sources from shared/px4, PX4_SRC_DIR or PX4_GIT; prints the build time"
 	@echo "make px4-demo      mission on PX4 vs bambi-fw sitl, house approach, ULog bit-exact check, MAVSDK (out/px4/)"
@@ -113,6 +114,13 @@ robustness: install
 	BAMBI_KILL_ALL=1 BAMBI_STATEFUL_EXAMPLES=100 BAMBI_STATEFUL_STEPS=20 BAMBI_CAMPAIGN_KILL_ROUNDS=20 \
 	  $(VENV)/bin/pytest -q -s tests/integration/test_companion_supervision.py tests/integration/test_companion_kill.py \
 	  tests/property/test_companion_protocol_stateful.py tests/integration/test_campaign_crash_safety.py
+
+# mutation testing (tests/mutation/): the C operator set over native/src and mutmut over the
+# Python packages, each on a copy of the tree; report per module in build/mutation/
+# (c.md, python.md, summary.json). `make test` runs the fixed smoke set instead.
+MUTATE_ARGS ?=
+mutate: install
+	nice -n 10 $(VENV)/bin/python -m tests.mutation.run $(MUTATE_ARGS)
 
 # the conformance scenarios on every backend found (PX4 SITL when built: `make px4-sitl` or
 # BAMBI_PX4_BINARY), then the README's table from build/conformance/<backend>.json

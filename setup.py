@@ -49,7 +49,9 @@ setup(
         "dev": ["pytest>=7", "pytest-rerunfailures>=12", "hypothesis>=6.80", "ruckig>=0.9",
                 "mavsdk==4.1.0", "pyulog>=1.0", "MAVProxy>=1.8", "rasterio>=1.3",
                 # the campaign shards read back by pandas in the tests
-                "pandas>=2.0"],
+                "pandas>=2.0",
+                # make mutate: tests/mutation/python_pass.py reads mutmut 3's result files
+                "mutmut==3.10.0"],
         # real MAVLink clients and the log reader for the SITL (tests, Flight Review)
         "mavlink": ["mavsdk==4.1.0", "pyulog>=1.0"],
         # terrain-following altitudes from a GeoTIFF DEM (bambi-fw plan --dem)

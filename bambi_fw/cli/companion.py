@@ -30,6 +30,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-wall-s", type=number(0.0, 1e7, lo_open=True), default=None,
                         help="exit after this wall time, s")
     parser.add_argument("--signing-passphrase", default=None, help="MAVLink 2 signing passphrase")
+    parser.add_argument("--lockstep", action="store_true",
+                        help="answer the autopilot's step requests (TIMESYNC) after each controller step, so "
+                             "a lockstep SITL (bambi-fw sitl --lockstep) waits for this companion")
     parser.add_argument("--no-supervise", action="store_true",
                         help="run in this process, without the supervisor that restarts a dead companion")
     parser.add_argument("--inject-fault", default=None, metavar="raise|kill:STATE",
@@ -59,6 +62,8 @@ def _supervised(args: argparse.Namespace) -> int:
         child += ["--missions", str(args.missions)]
     if args.signing_passphrase:
         child += ["--signing-passphrase", args.signing_passphrase]
+    if args.lockstep:
+        child += ["--lockstep"]
     first = ["--inject-fault", args.inject_fault] if args.inject_fault else []
     res = supervise(child, first_only=first, max_wall_s=args.max_wall_s)
     status = last_json(res.last_stdout)
@@ -94,6 +99,7 @@ def run(args: argparse.Namespace) -> int:
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())  # end cleanly and still report
     status = run_companion(args.connect, cfg, max_wall_s=args.max_wall_s, signing_key=key,
-                           stop_after_missions=args.missions, stop=stop, restarted=args.restarted)
+                           stop_after_missions=args.missions, stop=stop, restarted=args.restarted,
+                           lockstep=args.lockstep)
     _print(args, status)
     return 0

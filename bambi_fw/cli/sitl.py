@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from bambi_fw.cli._args import CliError, check_out_dir, check_out_file, mavlink_url, number, triple
+from bambi_fw.cli._args import CliError, check_out_dir, check_out_file, integer, mavlink_url, number, triple
 
 #: = bambi_fw.mavlink.sitl.DEFAULT_HOME (not imported here: --help must stay light)
 DEFAULT_HOME = (46.452895, 11.490920, 1445.0)
@@ -24,6 +24,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="udpin:HOST:PORT (bind; PORT 0 = OS-assigned) or udpout:HOST:PORT "
                              "(default udpin:127.0.0.1:14540, PX4 SITL's offboard-API port)")
     parser.add_argument("--speed", type=number(0.01, 1000.0), default=1.0, help="simulated seconds per wall second (default 1)")
+    parser.add_argument("--lockstep", action="store_true",
+                        help="simulated time advances only when every lockstep client answered the step "
+                             "(TIMESYNC; bambi-fw companion --lockstep); --speed is then a cap")
+    parser.add_argument("--lockstep-clients", type=integer(0, 16), default=1,
+                        help="lockstep clients the clock waits for at boot (default 1)")
     parser.add_argument("--world", default="house", help="obstacle world: empty, house, tower, trees, field-house (default house)")
     parser.add_argument("--home", default=DEFAULT_HOME, type=HOME,
                         help="home = GPS_GLOBAL_ORIGIN as LAT,LON,ALT (deg, deg, m AMSL)")
@@ -64,7 +69,8 @@ def run(args: argparse.Namespace) -> int:
         cfg = SitlConfig(connect=args.connect, speed=args.speed, world=args.world, home=home,  # type: ignore[arg-type]
                          out_dir=Path(args.out) if args.out else None,
                          signing_key=key_from_passphrase(args.signing_passphrase) if args.signing_passphrase else None,
-                         max_sim_s=args.max_sim_s, max_wall_s=args.max_wall_s)
+                         max_sim_s=args.max_sim_s, max_wall_s=args.max_wall_s,
+                         lockstep=args.lockstep, lockstep_min_clients=args.lockstep_clients)
         sitl = Sitl(cfg)
     except (ValueError, OSError) as exc:
         print(f"bambi-fw sitl: {exc}", file=sys.stderr)
@@ -88,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
            "setpoints_rejected": stats.setpoints_rejected, "offboard_failsafes": stats.offboard_failsafes,
            "min_clearance_m": stats.min_clearance_m, "min_lidar_m": stats.min_lidar_m,
            "pacing_slips": stats.pacing_slips, "slipped_wall_s": stats.slipped_wall_s,
+           "lockstep_steps": stats.lockstep_steps, "lockstep_dropped": stats.lockstep_dropped,
            "signing": sitl.signing.stats.as_dict(), "commands": stats.commands}
     if args.json:
         print(json.dumps(out, default=str), flush=True)

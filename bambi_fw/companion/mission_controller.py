@@ -583,9 +583,13 @@ def _drag_per_s() -> float:
 
 def run_companion(url: str, cfg: McConfig | None = None, max_wall_s: float | None = None,
                   signing_key: bytes | None = None, stop_after_missions: int | None = None,
-                  stop: Any = None, restarted: str | None = None) -> dict[str, Any]:
+                  stop: Any = None, restarted: str | None = None, lockstep: bool = False) -> dict[str, Any]:
     """Run the companion until max_wall_s, stop_after_missions completed missions or ``stop``
     (a threading.Event) is set; returns status().
+
+    ``lockstep``: one controller step per step request of a lockstep autopilot (TIMESYNC, see
+    bambi_fw.sitl.pacing.LockstepPacer), answered after the step's setpoints and commands are
+    sent, so the autopilot applies them before its next tick whatever the machine's load.
 
     ``restarted``: why the previous companion process ended (set by the supervisor); this one
     then takes over a vehicle it finds armed or in the air (failsafe) and tells the ground
@@ -596,6 +600,7 @@ def run_companion(url: str, cfg: McConfig | None = None, max_wall_s: float | Non
     mc.restart_reason = restarted
     t0 = time.monotonic()
     last_t = -1.0
+    last_step: int | None = None
     try:
         while (max_wall_s is None or time.monotonic() - t0 < max_wall_s) and not (stop is not None and stop.is_set()):
             try:
@@ -603,7 +608,13 @@ def run_companion(url: str, cfg: McConfig | None = None, max_wall_s: float | Non
             except Exception as exc:  # e.g. a reply that cannot be packed
                 mc.fault(exc, "link")
                 continue
-            if link.state.t_s != last_t:  # one tick per autopilot time step
+            if lockstep:
+                if link.step_request is not None:
+                    if link.step_request != last_step or link.inbox:
+                        last_step = link.step_request
+                        mc.tick()
+                    link.answer_step()
+            elif link.state.t_s != last_t:  # one tick per autopilot time step
                 last_t = link.state.t_s
                 mc.tick()
             elif link.inbox:

@@ -108,6 +108,8 @@ class VehicleLink:
         #: mission_controller.encode_companion_mode); 0 = none
         self.heartbeat_custom_mode = 0
         self.acks_sent = 0
+        #: ts1 (ns) of the autopilot's latest unanswered step request (TIMESYNC, tc1 = 0)
+        self.step_request: int | None = None
 
     def close(self) -> None:
         self.conn.close()
@@ -137,6 +139,10 @@ class VehicleLink:
                 self.inbox.append(msg)
             return
         if src != self.target:
+            return
+        if t == "TIMESYNC":
+            if msg.tc1 == 0:
+                self.step_request = int(msg.ts1)
             return
         tb = getattr(msg, "time_boot_ms", None)
         if tb is not None:
@@ -204,6 +210,12 @@ class VehicleLink:
                 self._upload["tries"] += 1
                 self._upload["t"] = now
                 self.mav.mission_count_send(*self.target, len(self._upload["items"]), 0)
+
+    def answer_step(self) -> None:
+        """Answer the pending step request (TIMESYNC: tc1 our clock in ns, ts1 echoed)."""
+        if self.step_request is not None:
+            self.mav.timesync_send(max(1, time.monotonic_ns()), self.step_request)
+            self.step_request = None
 
     def heartbeat_now(self) -> None:
         """Send our HEARTBEAT at the next service (e.g. after a state change)."""

@@ -49,6 +49,10 @@ class SitlConfig:
         max_sim_s / max_wall_s: hard stops (None = run until stop()).
         max_clients / client_idle_timeout_s: the client table (slots; wall s of silence after
             which a client loses its slot).
+        lockstep: simulated time advances only when every lockstep client has answered the
+            step (TIMESYNC, see :class:`~bambi_fw.sitl.pacing.LockstepPacer`); ``speed`` is
+            then a cap. lockstep_min_clients: clients the clock waits for at boot;
+            lockstep_timeout_s: wall s without an answer after which a client is dropped.
     """
 
     connect: str = "udpin:127.0.0.1:14540"
@@ -65,6 +69,9 @@ class SitlConfig:
     max_wall_s: float | None = None
     max_clients: int = 16
     client_idle_timeout_s: float = 10.0
+    lockstep: bool = False
+    lockstep_min_clients: int = 1
+    lockstep_timeout_s: float = 2.0
     params: Px4Params = field(default_factory=Px4Params)
     rates: TelemetryRates = field(default_factory=TelemetryRates)
 
@@ -73,6 +80,10 @@ class SitlConfig:
             raise ValueError(f"speed: must be in [0.01, 1000], got {self.speed}")
         if not (0.002 <= self.tick_s <= 0.1):
             raise ValueError(f"tick_s: must be in [0.002, 0.1] s, got {self.tick_s}")
+        if not (0 <= self.lockstep_min_clients <= self.max_clients):
+            raise ValueError(f"lockstep_min_clients: must be in [0, max_clients], got {self.lockstep_min_clients}")
+        if not (math.isfinite(self.lockstep_timeout_s) and self.lockstep_timeout_s > 0):
+            raise ValueError(f"lockstep_timeout_s: must be > 0 wall s, got {self.lockstep_timeout_s}")
         lat, lon, _ = self.home
         if not (-90 <= lat <= 90 and -180 <= lon <= 180):
             raise ValueError(f"home: latitude/longitude out of range: {self.home}")
@@ -106,6 +117,8 @@ class SitlStats:
     pacing_slips: int = 0          #: times the loop fell behind its pace and re-anchored
     slipped_wall_s: float = 0.0    #: wall time given up by those re-anchorings, s
     lidar_outage_scans: int = 0    #: scans withheld by inject_lidar_outage()
+    lockstep_steps: int = 0        #: ticks released by lockstep clients' answers
+    lockstep_dropped: int = 0      #: lockstep clients dropped for not answering
 
     @property
     def realtime_factor(self) -> float:

@@ -40,7 +40,7 @@ from bambi_fw.sitl.lidar import LidarRelay
 from bambi_fw.sitl.logs import SitlLogs
 from bambi_fw.sitl.mission import Mission
 from bambi_fw.sitl.offboard import Offboard
-from bambi_fw.sitl.pacing import Pacer, RealTimePacer
+from bambi_fw.sitl.pacing import LockstepPacer, Pacer, RealTimePacer
 from bambi_fw.sitl.params import ParamServer
 from bambi_fw.sitl.telemetry import Telemetry
 from bambi_fw.sitl.transport import UdpEndpoint, addressed_to
@@ -86,6 +86,7 @@ class Sitl:
         self.logs = SitlLogs(self, out)
         self._stop = False
         self._thread: Any = None
+        self.pacer: Pacer | None = None
 
     # == public API ===============================================================================
     @property
@@ -141,7 +142,11 @@ class Sitl:
         when each tick may run (default: real time at ``cfg.speed``, see :mod:`bambi_fw.sitl.pacing`)."""
         cfg = self.cfg
         t0 = self.t_s
+        if pacer is None and cfg.lockstep:
+            pacer = LockstepPacer(self._send_step_request, cfg.speed, cfg.lockstep_min_clients,
+                                  cfg.lockstep_timeout_s, stopping=lambda: self._stop)
         pacer = pacer or RealTimePacer(cfg.speed, self.t_s, self.max_catchup_sim_s)
+        self.pacer = pacer
         try:
             while not self._stop:
                 wall = pacer.wall_s()
@@ -154,6 +159,8 @@ class Sitl:
                 pacer.wait_for_tick(self.t_s, cfg.tick_s, self.serve)
                 self.stats.pacing_slips = getattr(pacer, "slips", 0)
                 self.stats.slipped_wall_s = getattr(pacer, "slipped_wall_s", 0.0)
+                self.stats.lockstep_steps = getattr(pacer, "steps", 0)
+                self.stats.lockstep_dropped = getattr(pacer, "dropped", 0)
                 self.tick()
                 self.stats.wall_s = pacer.wall_s()
                 self.stats.sim_s = self.t_s - t0
@@ -211,8 +218,16 @@ class Sitl:
             self.link.wait(max_wait_s)
         self.handle_all(self.link.poll())
 
+    def _send_step_request(self, t_ns: int) -> None:
+        """The lockstep handshake: TIMESYNC request stamped with the simulated time, ns."""
+        self.send(self.M.MAVLink_timesync_message(0, t_ns))
+
     def handle_all(self, msgs: list[tuple[Any, tuple[str, int]]]) -> None:
         for msg, _peer in msgs:
+            if msg.get_type() == "TIMESYNC":
+                if isinstance(self.pacer, LockstepPacer):
+                    self.pacer.on_answer(_peer, int(msg.tc1), int(msg.ts1))
+                continue
             try:
                 self.handle(msg)
             except Exception as exc:  # a malformed request must not stop the vehicle

@@ -1,7 +1,10 @@
 """OFFBOARD rules and MAVLink 2 signing against the SITL, with plain pymavlink clients.
 
 Loss: GIVEN OFFBOARD with a 50 Hz setpoint stream, WHEN the stream stops, THEN the SITL leaves
-OFFBOARD for AUTO.LOITER (hold) within COM_OF_LOSS_T plus one telemetry period, and says so.
+OFFBOARD for AUTO.LOITER (hold) COM_OF_LOSS_T after the last setpoint (to the tick), and says so.
+The SITL runs in lockstep with the test's client (simulated time advances only once the client
+has answered the step, bambi_fw.sitl.pacing.LockstepPacer), so the windows hold in simulated
+time however loaded the machine is.
 Signing: GIVEN a key on the SITL, WHEN unsigned, wrongly signed and replayed
 SET_POSITION_TARGET_LOCAL_NED, OBSTACLE_DISTANCE and COMMAND_LONG arrive, THEN none is acted
 on and each is counted by reason; correctly signed frames are accepted.
@@ -26,14 +29,10 @@ from bambi_fw.mavlink import px4_modes as pm  # noqa: E402
 from bambi_fw.mavlink.dialect import dialect  # noqa: E402
 from bambi_fw.mavlink.signing import key_from_passphrase, signing_timestamp_now  # noqa: E402
 from bambi_fw.sitl import Sitl, SitlConfig  # noqa: E402
-
-# Several processes talking UDP in (compressed) real time: an OS scheduling stall on a
-# loaded 2-core machine can cost a test its deadline without any defect. One rerun is
-# allowed and shows in the report ("rerun"); a real defect fails both times.
-pytestmark = pytest.mark.flaky(reruns=1, reruns_delay=2)
-
+from bambi_fw.sitl.pacing import answer_steps  # noqa: E402
 
 M = dialect()
+TICK_S = SitlConfig().tick_s
 KEY = key_from_passphrase("bambi test key")
 
 
@@ -48,7 +47,7 @@ def wait_msg(c: Any, pred: Any, timeout_s: float) -> Any:
 
 @pytest.fixture
 def sitl() -> Iterator[Sitl]:
-    s = Sitl(SitlConfig(connect="udpin:127.0.0.1:0", speed=4.0, world="empty", max_wall_s=60))
+    s = Sitl(SitlConfig(connect="udpin:127.0.0.1:0", speed=8.0, world="empty", max_wall_s=90, lockstep=True))
     s.start()
     yield s
     s.stop()
@@ -63,8 +62,14 @@ def _airborne(c: Any) -> None:
     assert wait_msg(c, lambda m: m.get_type() == "STATUSTEXT" and "Takeoff complete" in m.text, 20)
 
 
+def lockstep_client(url: str) -> Any:
+    c = connect(url)
+    answer_steps(c)
+    return c
+
+
 def test_offboard_needs_stream_and_loss_holds(sitl: Sitl) -> None:
-    c = connect(sitl.url)
+    c = lockstep_client(sitl.url)
     try:
         _airborne(c)
         # no stream yet: OFFBOARD refused
@@ -97,16 +102,18 @@ def test_offboard_needs_stream_and_loss_holds(sitl: Sitl) -> None:
         assert st is not None
         hb = wait_msg(c, lambda m: m.get_type() == "HEARTBEAT", 5)
         assert pm.Px4Mode.from_custom_mode(hb.custom_mode) == pm.LOITER
-        # the failsafe fired within COM_OF_LOSS_T after the last setpoint (tick and stream granularity)
+        # the failsafe fired COM_OF_LOSS_T (1 s) after the last setpoint, to the tick: the last
+        # setpoint answered the LOCAL_POSITION_NED of t_stop and was applied before the next tick
         assert sitl.stats.offboard_failsafes == 1
         loss_t = next(t for t, _, txt in sitl._statustexts if "offboard signal lost" in txt)
-        assert 1.0 <= loss_t - t_stop <= 1.0 + 0.1
+        assert 1.0 <= loss_t - t_stop <= 1.0 + TICK_S + 1e-9
+        assert sitl.stats.lockstep_dropped == 0 and sitl.stats.lockstep_steps > 0
     finally:
         c.close()
 
 
 def test_body_offset_frames_rejected(sitl: Sitl) -> None:
-    c = connect(sitl.url)
+    c = lockstep_client(sitl.url)
     try:
         c.mav.heartbeat_send(M.MAV_TYPE_GCS, M.MAV_AUTOPILOT_INVALID, 0, 0, 0)
         wait_msg(c, lambda m: m.get_type() == "HEARTBEAT", 5)
@@ -183,7 +190,9 @@ def test_proxy_faults_and_offboard_blackout(sitl: Sitl) -> None:
     f = dict(drop=0.2, duplicate=0.1, reorder=0.1, reorder_delay_s=0.02)
     proxy = LinkProxy(("127.0.0.1", sitl.port), up=Faults(**f), down=Faults(**f), seed=1)
     proxy.start()
-    c = connect(f"udpout:127.0.0.1:{proxy.port}")
+    # the client answers the steps through the proxy too: a lost request or answer is
+    # repeated by the SITL (every 20 ms wall), simulated time waits meanwhile
+    c = lockstep_client(f"udpout:127.0.0.1:{proxy.port}")
     try:
         deadline = time.monotonic() + 5
         while time.monotonic() < deadline and not wait_msg(c, lambda m: m.get_type() == "HEARTBEAT", 0.3):
@@ -211,8 +220,8 @@ def test_proxy_faults_and_offboard_blackout(sitl: Sitl) -> None:
                     c.mav.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, *pm.set_mode_params(pm.OFFBOARD), 0, 0, 0, 0)
             entered = sitl.mode == pm.OFFBOARD
         assert entered
-        t_end = time.monotonic() + 2.0  # 8 s simulated of lossy streaming
-        while time.monotonic() < t_end:
+        t_end, wall_end = sitl.t_s + 8.0, time.monotonic() + 60  # 8 s simulated of lossy streaming
+        while sitl.t_s < t_end and time.monotonic() < wall_end:
             m = c.recv_match(blocking=True, timeout=0.05)
             if m is not None and m.get_type() == "LOCAL_POSITION_NED":
                 c.mav.set_position_target_local_ned_send(m.time_boot_ms, 1, 1, M.MAV_FRAME_LOCAL_NED, 2552,
@@ -221,7 +230,7 @@ def test_proxy_faults_and_offboard_blackout(sitl: Sitl) -> None:
         assert proxy.stats.dropped > 0 and proxy.stats.duplicated > 0 and proxy.stats.reordered > 0
         proxy.faults["up"] = Faults(blackout=True, msgids=frozenset({84}))  # SET_POSITION_TARGET_LOCAL_NED
         t0 = sitl.t_s
-        deadline = time.monotonic() + 5
+        deadline = time.monotonic() + 30
         while time.monotonic() < deadline and sitl.stats.offboard_failsafes == 0:
             m = c.recv_match(blocking=True, timeout=0.05)
             if m is not None and m.get_type() == "LOCAL_POSITION_NED":

@@ -83,6 +83,9 @@ def decode_companion_mode(custom_mode: int) -> tuple[McState | None, int]:
     return (_STATES[i] if 0 <= i < len(_STATES) else None), (int(custom_mode) >> 8) & 0xFFFF
 
 
+#: uploads of the orthophoto waypoint before the mission is cancelled
+MAX_UPLOAD_TRIES = 3
+
 ABORT_TO_RTL = {McState.CHANGING_TO_AUTO_MODE, McState.STARTING_PHOTO_MISSION,
                 McState.REACHING_MISSION_START_POINT, McState.TAKING_ORTHO_PHOTO,
                 McState.GENERATING_BOUNDARY, McState.COVERAGE_PATH_PLANNING,
@@ -152,6 +155,7 @@ class MissionController:
         self.trigger: MissionTrigger | None = None
         self._t_state = 0.0
         self._cmd: Any = None
+        self._upload_tries = 0
         self._arm_tries = 0
         self.home: tuple[float, float, float] | None = None
         self.trajectory: Any = None
@@ -413,11 +417,20 @@ class MissionController:
             elif st.rel_alt_m > self.trigger.takeoff_alt_m - 0.3:
                 tr = self.trigger
                 self.link.upload_waypoints([(tr.ortho_lat_deg, tr.ortho_lon_deg, tr.ortho_alt_amsl_m)])
+                self._upload_tries = 1
                 self._cmd = None
                 self._go(McState.CHANGING_TO_AUTO_MODE)
         elif s is McState.CHANGING_TO_AUTO_MODE:
             if self.link.upload_result not in (None, M.MAV_MISSION_ACCEPTED):
-                self._refused("mission upload failed")
+                # a duplicated item can draw an error ack that overtakes the acceptance on a
+                # lossy link: upload again, a bounded number of times
+                if self._upload_tries < MAX_UPLOAD_TRIES:
+                    assert self.trigger is not None
+                    tr = self.trigger
+                    self._upload_tries += 1
+                    self.link.upload_waypoints([(tr.ortho_lat_deg, tr.ortho_lon_deg, tr.ortho_alt_amsl_m)])
+                else:
+                    self._refused("mission upload failed")
             elif self.link.upload_result == M.MAV_MISSION_ACCEPTED and t - self._t_state >= self.cfg.auto_mode_delay_s:
                 st.mission_reached = -1
                 self._cmd = self.link.set_mode(pm.MISSION)

@@ -36,13 +36,13 @@ from bambi_fw.gcs.station import GcsResult, connect, run_ground_station  # noqa:
 from bambi_fw.mavlink.dialect import dialect  # noqa: E402
 from bambi_fw.mavlink.proxy import Faults, LinkProxy  # noqa: E402
 from bambi_fw.mavlink.sitl import Sitl, SitlConfig  # noqa: E402
+from bambi_fw.sitl.pacing import answer_steps  # noqa: E402
 
 from .test_mission import small_field  # noqa: E402
 
-# Several processes talking UDP in (compressed) real time: an OS scheduling stall on a
-# loaded 2-core machine can cost a test its deadline without any defect. One rerun is
-# allowed and shows in the report ("rerun"); a real defect fails both times.
-pytestmark = pytest.mark.flaky(reruns=1, reruns_delay=2)
+# Every SITL here runs in lockstep (simulated time advances only when the test's watcher and
+# the companion have answered the step), so the windows below hold in simulated time however
+# loaded the machine is; the wall-clock deadlines only bound a hang.
 
 
 M = dialect()
@@ -53,15 +53,18 @@ LOSSY = dict(drop=0.05, duplicate=0.05, reorder=0.05, reorder_delay_s=0.02)
 
 
 def test_lidar_outage_flags_stale() -> None:
-    s = Sitl(SitlConfig(connect="udpin:127.0.0.1:0", speed=4.0, world="house", max_wall_s=30))
+    s = Sitl(SitlConfig(connect="udpin:127.0.0.1:0", speed=8.0, world="house", max_wall_s=60, lockstep=True))
     s.start()
     c = connect(s.url)
+    answer_steps(c)
     try:
         deadline = time.monotonic() + 5
         while time.monotonic() < deadline and c.recv_match(type="HEARTBEAT", blocking=True, timeout=0.3) is None:
             c.mav.heartbeat_send(M.MAV_TYPE_GCS, M.MAV_AUTOPILOT_INVALID, 0, 0, 0)
         c.mav.command_long_send(1, 1, M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0)
         c.mav.command_long_send(1, 1, M.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, math.nan, math.nan, math.nan, math.nan)
+
+        last_scan_s = [math.nan]  # simulated time of the last OBSTACLE_DISTANCE read
 
         def watch(until: Any, timeout_s: float) -> tuple[Any, int]:
             """Read until until(msg) (or timeout); returns that message and the OBSTACLE_DISTANCE count."""
@@ -71,7 +74,9 @@ def test_lidar_outage_flags_stale() -> None:
                 m = c.recv_match(blocking=True, timeout=0.05)
                 if m is None:
                     continue
-                n_od += m.get_type() == "OBSTACLE_DISTANCE"
+                if m.get_type() == "OBSTACLE_DISTANCE":
+                    n_od += 1
+                    last_scan_s[0] = m.time_usec * 1e-6
                 if until(m):
                     return m, n_od
             return None, n_od
@@ -79,12 +84,18 @@ def test_lidar_outage_flags_stale() -> None:
         ok, _ = watch(lambda m: m.get_type() == "COLLISION_AVOIDANCE_STATUS" and m.time_usec > 3_000_000
                       and not m.flags & FLAG_STALE, 10)
         assert ok is not None, "no fresh avoidance status while airborne"
+        # the SITL waits for this client's answer to the step after ``ok``: the outage starts
+        # at exactly the time of ``ok``
         t_out = s.t_s
+        assert t_out == pytest.approx(ok.time_usec * 1e-6, abs=1e-6)
         s.inject_lidar_outage(2.0)
+        scan_before = last_scan_s[0]
+        assert t_out - 0.05 - 1e-6 <= scan_before <= t_out + 1e-6  # scans at 20 Hz
         stale, _ = watch(lambda m: m.get_type() == "COLLISION_AVOIDANCE_STATUS" and m.flags & FLAG_STALE, 5)
         assert stale is not None, "STALE never flagged"
-        # timeout_s 0.5 s after the last scan (20 Hz) plus one status period (10 Hz)
-        assert 0.5 <= stale.time_usec * 1e-6 - t_out <= 0.5 + 0.05 + 0.1 + 0.02
+        # the module's timeout_s (0.5 s) after the last scan, at the next status (10 Hz), to the tick
+        tick = s.cfg.tick_s
+        assert 0.5 - 1e-6 <= stale.time_usec * 1e-6 - scan_before <= 0.5 + 0.1 + tick + 1e-6
         # no scans on the wire during the outage: read to ~1.6 s into it
         _, n_od = watch(lambda m: m.get_type() == "COLLISION_AVOIDANCE_STATUS" and m.time_usec * 1e-6 > t_out + 1.6, 5)
         assert n_od == 0 and s.stats.lidar_outage_scans > 0
@@ -127,12 +138,13 @@ def field(tmp_path: Path) -> Path:
 
 
 def fly_through_proxy(tmp: Path, field: Path, blackouts: list[tuple[str, int, float, float]],
-                      timeout_s: float = 80.0) -> tuple[GcsResult, dict[str, Any], dict[str, Any], LinkProxy]:
+                      timeout_s: float = 300.0) -> tuple[GcsResult, dict[str, Any], dict[str, Any], LinkProxy]:
     """The mission with the companion behind a lossy proxy. ``blackouts``: (direction, msgid,
     start s after COVERAGE_FLIGHT began, duration s; simulated time, inf = for good)."""
     port_file = tmp / "sitl.port"
     sitl = subprocess.Popen(_cli("sitl", "--connect", "udpin:127.0.0.1:0", "--speed", str(SPEED), "--world", "house",
-                                 "--port-file", str(port_file), "--max-wall-s", str(timeout_s + 10), "--json"),
+                                 "--port-file", str(port_file), "--max-wall-s", str(timeout_s + 10), "--json",
+                                 "--lockstep", "--lockstep-clients", "2"),
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     proxy: LinkProxy | None = None
     companion: subprocess.Popen[str] | None = None
@@ -147,7 +159,7 @@ def fly_through_proxy(tmp: Path, field: Path, blackouts: list[tuple[str, int, fl
         proxy = LinkProxy(("127.0.0.1", port), up=Faults(**LOSSY), down=Faults(**LOSSY), seed=7)
         proxy.start()
         companion = subprocess.Popen(_cli("companion", "--connect", f"udpout:127.0.0.1:{proxy.port}", "--field",
-                                          str(field), "--missions", "1", "--max-wall-s", str(timeout_s), "--json"),
+                                          str(field), "--missions", "1", "--max-wall-s", str(timeout_s), "--json", "--lockstep"),
                                      stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
         trig = TriggerParams(takeoff_alt_m=10.0, ortho_lat_deg=46.452895, ortho_lon_deg=11.4912,
                              ortho_alt_amsl_m=1455.0, scan_alt_m=10.0)
@@ -156,6 +168,7 @@ def fly_through_proxy(tmp: Path, field: Path, blackouts: list[tuple[str, int, fl
         gcs.start()
         # the watcher: a third client of the SITL that times the faults on the autopilot clock
         watcher = connect(f"udpout:127.0.0.1:{port}", component_id=191)
+        answer_steps(watcher)  # the blackouts start and end at the step the watcher saw
         t_cov = math.nan
         t_fcu = 0.0
         active: dict[int, float] = {}
@@ -199,10 +212,8 @@ def fly_through_proxy(tmp: Path, field: Path, blackouts: list[tuple[str, int, fl
 
 
 def test_companion_recovers_through_lossy_proxy(tmp_path: Path, field: Path) -> None:
-    t0 = time.monotonic()
     res, comp, sitl, proxy = fly_through_proxy(
         tmp_path, field, [("up", SETPOINT_ID, 3.0, 2.0), ("down", OBSTACLE_ID, 8.0, 2.0)])
-    assert time.monotonic() - t0 < 100
     assert res.ack_result == M.MAV_RESULT_ACCEPTED
     assert res.completed and res.landed_disarmed
     assert comp["missions_completed"] == 1 and comp["state"] == "READY"
@@ -217,9 +228,7 @@ def test_companion_recovers_through_lossy_proxy(tmp_path: Path, field: Path) -> 
 
 
 def test_companion_aborts_cleanly_when_setpoints_never_arrive(tmp_path: Path, field: Path) -> None:
-    t0 = time.monotonic()
     res, comp, sitl, _ = fly_through_proxy(tmp_path, field, [("up", SETPOINT_ID, 0.0, math.inf)])
-    assert time.monotonic() - t0 < 100
     assert not res.completed and res.landed_disarmed
     assert comp["missions_completed"] == 0 and comp["state"] == "READY"
     states = [st for _, st in comp["history"]]

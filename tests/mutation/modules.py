@@ -50,6 +50,10 @@ PYTHON_TESTS: list[str] = [
     "tests/integration/test_trajectory_cli.py",
 ]
 
+#: left out of the selection: the instruction-count bench reads the objects of the installed
+#: build (not mutmut's copy), and tests no module mutated here
+PYTHON_TESTS_IGNORED: list[str] = ["tests/unit/test_bench.py"]
+
 #: environment of every mutation run: the differential at 20,000 messages per case instead
 #: of 100,000 (it then still checks every status path; the full size is `make test`'s)
 RUN_ENV: dict[str, str] = {"BAMBI_DIFF_MESSAGES": "20000", "CI": "true"}

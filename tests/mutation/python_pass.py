@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from tests.mutation.modules import PYTHON_MODULES, PYTHON_TESTS, RUN_ENV
+from tests.mutation.modules import PYTHON_MODULES, PYTHON_TESTS, PYTHON_TESTS_IGNORED, RUN_ENV
 from tests.mutation.scratch import ScratchTree
 
 #: mutmut's status words -> the report's three outcomes (anything else is listed as is)
@@ -48,7 +48,8 @@ def configure(tree: ScratchTree, files: list[str], tests: list[str]) -> None:
         'source_paths = ["bambi_fw/"]',
         f"only_mutate = {_toml_list(files)}",
         f"pytest_add_cli_args_test_selection = {_toml_list(tests)}",
-        'pytest_add_cli_args = ["-p", "no:randomly", "-p", "no:cacheprovider", "-q", "-o", "addopts="]',
+        "pytest_add_cli_args = " + _toml_list(["-p", "no:randomly", "-p", "no:cacheprovider", "-q", "-o", "addopts="]
+                                              + [f"--ignore={t}" for t in PYTHON_TESTS_IGNORED]),
         'disable_mutation_types = ["string.lower", "string.upper", "string.wrap"]',
         "timeout_multiplier = 5.0", "timeout_constant = 10.0", "",
     ])

@@ -316,3 +316,48 @@ def test_offboard_loss_that_lasts_ends_failed_after_the_bounded_re_requests() ->
     _fc_step(fc, link, 100)
     # 3 re-requests after the loss (the tries start again from 0 on entering HOVERING), then FAILED
     assert len(link.modes_requested()) - before == 3 and fc.state is FcState.FAILED
+
+
+def test_failed_orthophoto_upload_is_retried_three_times_then_returns_home() -> None:
+    # GIVEN a companion that has just reached take-off altitude (trigger: 10 m)
+    mc, link = _ready()
+    _send(mc, link, Trigger(1.0))
+    link.answer_last(M.MAV_RESULT_ACCEPTED)
+    link.state.armed = True
+    _step(mc, link)
+    assert mc.state is McState.TAKING_OFF
+    link.state.rel_alt_m = 10.0
+    _step(mc, link)
+    assert mc.state is McState.CHANGING_TO_AUTO_MODE and len(link.uploads) == 1
+    # WHEN the upload ends in an error ack (e.g. one drawn by a duplicated item) THEN it is
+    # uploaded again, the same waypoint, and the mission is not cancelled
+    link.upload_result = int(M.MAV_MISSION_ERROR)
+    _step(mc, link)
+    assert mc.state is McState.CHANGING_TO_AUTO_MODE and len(link.uploads) == 2
+    assert link.uploads[1] == link.uploads[0]
+    link.upload_result = None  # the new upload is under way
+    _step(mc, link, n=3)
+    assert len(link.uploads) == 2
+    link.upload_result = int(M.MAV_MISSION_ERROR)
+    _step(mc, link)
+    assert len(link.uploads) == 3 and mc.state is McState.CHANGING_TO_AUTO_MODE
+    # WHEN the third upload fails too THEN no fourth: AUTO.RTL, MISSION_CANCELLING_RTL
+    _step(mc, link)
+    assert len(link.uploads) == 3
+    assert mc.state is McState.MISSION_CANCELLING_RTL and link.modes_requested()[-1] == pm.RTL
+
+
+def test_upload_accepted_on_the_second_try_goes_on_to_the_mission() -> None:
+    mc, link = _ready(McConfig(auto_mode_delay_s=0.0))
+    _send(mc, link, Trigger(1.0))
+    link.answer_last(M.MAV_RESULT_ACCEPTED)
+    link.state.armed = True
+    _step(mc, link)
+    link.state.rel_alt_m = 10.0
+    _step(mc, link)
+    link.upload_result = int(M.MAV_MISSION_INVALID_SEQUENCE)
+    _step(mc, link)
+    link.upload_result = int(M.MAV_MISSION_ACCEPTED)
+    _step(mc, link)
+    assert len(link.uploads) == 2
+    assert mc.state is McState.STARTING_PHOTO_MISSION and link.modes_requested()[-1] == pm.MISSION

@@ -1,6 +1,6 @@
 """kill -9 of the real companion process under its supervisor.
 
-GIVEN the SITL (in this process, 8x), the companion as ``bambi-fw companion`` (supervised,
+GIVEN the SITL (in this process, lockstep with the companion, at most 8x), the companion as ``bambi-fw companion`` (supervised,
 the default) and the scripted ground station
 WHEN the companion process is killed with SIGKILL in a given state (by its own fault
 injection, so the state is exact) or by this test at a random moment of the flight
@@ -33,8 +33,6 @@ from bambi_fw.mavlink.sitl import Sitl, SitlConfig
 
 from ..lockstep import FAST_PARAMS, GOOD, small_field
 
-pytestmark = pytest.mark.flaky(reruns=1, reruns_delay=2)
-
 SPEED = 8.0
 SMOKE = ["TAKING_OFF", "COVERAGE_FLIGHT"]
 ALL = ["ARMING", "TAKING_OFF", "CHANGING_TO_AUTO_MODE", "STARTING_PHOTO_MISSION", "REACHING_MISSION_START_POINT",
@@ -50,15 +48,18 @@ def _children(pid: int) -> list[int]:
         return []
 
 
-def fly(tmp: Path, inject: str | None = None, kill_after_s: float | None = None,
-        timeout_s: float = 90.0) -> tuple[GcsResult, dict[str, Any], Sitl, float]:
+def fly(tmp: Path, inject: str | None = None, kill_at_sim_s: float | None = None,
+        timeout_s: float = 300.0) -> tuple[GcsResult, dict[str, Any], Sitl, float]:
+    """Fly the mission; the SITL waits for the companion at every step (lockstep), and for a
+    dead one the lockstep timeout (2 s wall), then runs on until the new one answers.
+    ``kill_at_sim_s``: SIGKILL the companion at this simulated time. ``timeout_s``: wall."""
     field = small_field(tmp / "field.geojson")
     sitl = Sitl(SitlConfig(connect="udpin:127.0.0.1:0", speed=SPEED, world="empty", params=FAST_PARAMS,
-                           max_wall_s=timeout_s + 20))
+                           max_wall_s=timeout_s + 20, lockstep=True))
     max_alt = [0.0]
     sitl.start()
     args = [sys.executable, "-m", "bambi_fw", "companion", "--connect", sitl.url, "--field", str(field),
-            "--max-wall-s", str(timeout_s), "--json"]
+            "--max-wall-s", str(timeout_s), "--json", "--lockstep"]
     if inject:
         args += ["--inject-fault", inject]
     comp = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
@@ -73,12 +74,12 @@ def fly(tmp: Path, inject: str | None = None, kill_after_s: float | None = None,
             sim = sitl.sim
             if sim is not None:
                 max_alt[0] = max(max_alt[0], -float(sim.state.pos_ned_m[2]))
-            if kill_after_s is not None and not killed and time.monotonic() - t0 > kill_after_s:
+            if kill_at_sim_s is not None and not killed and sitl.t_s >= kill_at_sim_s:
                 kids = _children(comp.pid)
                 if kids:
                     os.kill(kids[0], signal.SIGKILL)
                     killed = True
-            time.sleep(0.02)
+            time.sleep(0.005)
         gcs.join(timeout=5)
     finally:
         if comp.poll() is None:
@@ -122,5 +123,5 @@ def test_kill9_in_state_ends_landed(tmp_path: Path, state: str) -> None:
 
 def test_kill9_at_a_random_time_ends_landed(tmp_path: Path) -> None:
     rng = random.Random(int(os.environ.get("BAMBI_KILL_SEED", "16")))
-    res, status, sitl, max_alt = fly(tmp_path, kill_after_s=rng.uniform(3.0, 10.0))
+    res, status, sitl, max_alt = fly(tmp_path, kill_at_sim_s=rng.uniform(24.0, 80.0))
     _check(res, status, sitl, max_alt)

@@ -24,7 +24,10 @@ from bambi_fw.gcs.station import GcsResult, TriggerParams, run_ground_station
 
 @dataclass(frozen=True)
 class MissionConfig:
-    """One mission run. speed: SITL time factor; timeout_s: wall-clock bound of the whole run."""
+    """One mission run. speed: SITL time factor (with lockstep: its cap); timeout_s: wall-clock
+    bound of the whole run; lockstep: the SITL's time advances only when the companion has
+    answered each step (bambi-fw sitl/companion --lockstep), so the run is the same on a
+    loaded machine."""
 
     out: Path
     speed: float = 4.0
@@ -35,6 +38,7 @@ class MissionConfig:
     abort_at_state: str | None = None
     #: "sitl" (bambi-fw sitl) or "px4" (patched PX4 SITL, see bambi_fw.px4.mission)
     backend: str = "sitl"
+    lockstep: bool = False
 
 
 def _cli(*args: str) -> list[str]:
@@ -55,7 +59,8 @@ def fly_mission(cfg: MissionConfig, progress: bool = False) -> dict[str, Any]:
     deadline = time.monotonic() + cfg.timeout_s
     sitl = subprocess.Popen(_cli("sitl", "--connect", "udpin:127.0.0.1:0", "--speed", str(cfg.speed),
                                  "--world", cfg.world, "--out", str(out), "--port-file", str(port_file),
-                                 "--max-wall-s", str(cfg.timeout_s + 5), "--json"),
+                                 "--max-wall-s", str(cfg.timeout_s + 5), "--json",
+                                 *(["--lockstep"] if cfg.lockstep else [])),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     companion = None
     res = GcsResult()
@@ -68,6 +73,8 @@ def fly_mission(cfg: MissionConfig, progress: bool = False) -> dict[str, Any]:
         cargs = ["companion", "--connect", url, "--missions", "1", "--max-wall-s", str(cfg.timeout_s), "--json"]
         if cfg.field_path:
             cargs += ["--field", str(cfg.field_path)]
+        if cfg.lockstep:
+            cargs += ["--lockstep"]
         companion = subprocess.Popen(_cli(*cargs), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         res = run_ground_station(url, cfg.trigger, timeout_s=max(1.0, deadline - time.monotonic()),
                                  abort_at_state=cfg.abort_at_state, progress=progress)

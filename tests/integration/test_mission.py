@@ -1,6 +1,7 @@
 """The whole mission through MAVLink: SITL, companion and ground station as separate processes.
 
-GIVEN a small field (40 m x 30 m, 25 m east of home) and the SITL at 10x on an OS-assigned port
+GIVEN a small field (40 m x 30 m, 25 m east of home) and the SITL on an OS-assigned port, in
+lockstep with the companion (at most 10x)
 WHEN the ground station sends MAV_CMD_BAMBI_START_STOP_MISSION (2720) to the companion
 THEN it is ACKed, the companion walks the mission states to the landing, the vehicle ends
 landed and disarmed, tracking over the coverage flight is recorded, and the SITL's ULog is
@@ -20,11 +21,6 @@ from bambi_fw.gcs import TriggerParams
 from bambi_fw.gcs.mission import MissionConfig, fly_mission
 from bambi_fw.geo import LocalTangentPlane
 from bambi_fw.mavlink.sitl import DEFAULT_HOME
-
-# Several processes talking UDP in (compressed) real time: an OS scheduling stall on a
-# loaded 2-core machine can cost a test its deadline without any defect. One rerun is
-# allowed and shows in the report ("rerun"); a real defect fails both times.
-pytestmark = pytest.mark.flaky(reruns=1, reruns_delay=2)
 
 
 EXPECTED = ["READY", "ARMING", "TAKING_OFF", "CHANGING_TO_AUTO_MODE", "STARTING_PHOTO_MISSION",
@@ -46,7 +42,7 @@ def mission(tmp_path_factory: pytest.TempPathFactory) -> dict:
     cfg = MissionConfig(out=d, speed=10.0, world="house", field_path=small_field(d / "field.geojson"),
                         trigger=TriggerParams(takeoff_alt_m=10.0, ortho_lat_deg=46.452895,
                                               ortho_lon_deg=11.4912, ortho_alt_amsl_m=1455.0, scan_alt_m=10.0),
-                        timeout_s=150.0)
+                        timeout_s=400.0, lockstep=True)
     s = fly_mission(cfg)
     s["_dir"] = d
     return s
@@ -59,9 +55,10 @@ def test_mission_completes_and_lands(mission: dict) -> None:
     modes = [m for _, m in mission["modes"]]
     for m in ("AUTO.TAKEOFF", "AUTO.MISSION", "OFFBOARD", "AUTO.LAND"):
         assert m in modes
-    # at 10x, COM_OF_LOSS_T (1 s simulated) is 0.1 s of wall time: a scheduling stall of the
-    # companion can trip the failsafe; each one must have been seen and recovered by the companion
-    assert mission["sitl"]["offboard_failsafes"] == mission["companion"]["fc"]["offboard_losses"]
+    # in lockstep a scheduling stall of the companion stops simulated time instead of starving
+    # the setpoint stream: COM_OF_LOSS_T never trips, and the companion saw no loss
+    assert mission["sitl"]["offboard_failsafes"] == 0 == mission["companion"]["fc"]["offboard_losses"]
+    assert mission["sitl"]["lockstep_steps"] > 1000 and mission["sitl"]["lockstep_dropped"] == 0
 
 
 def test_mission_tracking_recorded(mission: dict) -> None:
@@ -89,5 +86,7 @@ def test_mission_logs(mission: dict) -> None:
 
     tlog = mavutil.mavlink_connection(str(d / "sitl.tlog"))
     m = tlog.recv_match(type="HEARTBEAT")
+    while m is not None and (m.get_srcSystem(), m.get_srcComponent()) != (1, 1):  # clients' come first
+        m = tlog.recv_match(type="HEARTBEAT")
     assert m is not None and m.autopilot == 12  # MAV_AUTOPILOT_PX4
     assert (d / "report.md").exists()

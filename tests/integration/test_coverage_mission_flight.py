@@ -23,7 +23,9 @@ from bambi_fw.coverage import CoveragePath
 from bambi_fw.coverage.check import track_coverage, ulog_track
 from bambi_fw.coverage.mission import NAV_COMMANDS, load_mission_items
 
-pytestmark = pytest.mark.flaky(reruns=1, reruns_delay=2)
+# The SITL flies the uploaded mission by itself (AUTO.MISSION): no client is in its loop, and
+# its ticks are fixed steps of simulated time whatever the pace, so the flown track does not
+# depend on the machine's load; the ground station's waits bound a hang only.
 
 HOME = "46.452895,11.49092,1445.0"
 

@@ -22,7 +22,8 @@ import pytest
 from bambi_fw.px4 import HOW_TO_GET, built_binary, sources_available
 from bambi_fw.px4.build import ROOT, default_config
 
-pytestmark = pytest.mark.flaky(reruns=1, reruns_delay=2)
+# PX4 runs in its own lockstep with SIH (PX4_SIM_SPEED_FACTOR), and every figure asserted here is
+# in PX4 time or a count; the waits bound a hang only, so a failure is a failure (no reruns).
 
 
 def _require_px4() -> None:

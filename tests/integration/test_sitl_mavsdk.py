@@ -20,18 +20,25 @@ from mavsdk.plugins.action import Action  # noqa: E402
 from mavsdk.plugins.offboard import Offboard, PositionNedYaw  # noqa: E402
 from mavsdk.plugins.telemetry import FlightMode, LandedState, Telemetry  # noqa: E402
 
-from bambi_fw.sitl import Sitl, SitlConfig  # noqa: E402
+from bambi_fw.sitl import Px4Params, Sitl, SitlConfig  # noqa: E402
 
-# Several processes talking UDP in (compressed) real time: an OS scheduling stall on a
-# loaded 2-core machine can cost a test its deadline without any defect. One rerun is
-# allowed and shows in the report ("rerun"); a real defect fails both times.
-pytestmark = pytest.mark.flaky(reruns=1, reruns_delay=2)
+# mavsdk_server is a real-time process (its offboard stream is 20 Hz of wall time) that does not
+# answer lockstep steps, so these runs are paced by the wall clock. Nothing here is timed in
+# simulated time (the OFFBOARD loss timing is test_sitl_faults.py's, in lockstep); what a
+# stall could do is starve the setpoint stream, so the loss timeout is 10 s of simulated time
+# (2 s of wall time at 5x) and the waits bound a hang only.
 
 
 SPEED = 5.0
 
 
+#: the waits below are the wall time each step takes unloaded; they bound a hang, so a loaded
+#: machine gets this many times as long
+WAIT_SCALE = 3.0
+
+
 def wait_for(pred: Callable[[], Any], timeout_s: float, what: str) -> Any:
+    timeout_s *= WAIT_SCALE
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         v = pred()
@@ -43,8 +50,8 @@ def wait_for(pred: Callable[[], Any], timeout_s: float, what: str) -> Any:
 
 @pytest.fixture
 def sitl(tmp_path: Any) -> Any:
-    s = Sitl(SitlConfig(connect="udpin:127.0.0.1:0", speed=SPEED, world="empty", max_wall_s=90,
-                        out_dir=tmp_path))
+    s = Sitl(SitlConfig(connect="udpin:127.0.0.1:0", speed=SPEED, world="empty", max_wall_s=180,
+                        out_dir=tmp_path, params=Px4Params(COM_OF_LOSS_T=10.0)))
     s.start()
     yield s
     s.stop()
@@ -101,10 +108,9 @@ def test_mavsdk_canonical_mission_from_the_ground(tmp_path: Any) -> None:
     flown (progress reaches the total), the gimbal and camera items are executed, the vehicle
     returns, lands and disarms."""
     from bambi_fw.geo import LocalTangentPlane
-    from bambi_fw.sitl import Px4Params
     from mavsdk.plugins.mission import Mission, MissionItem, MissionPlan
 
-    cfg = SitlConfig(connect="udpin:127.0.0.1:0", speed=SPEED, world="empty", max_wall_s=90,
+    cfg = SitlConfig(connect="udpin:127.0.0.1:0", speed=SPEED, world="empty", max_wall_s=180,
                      params=Px4Params(RTL_RETURN_ALT=8.0, MPC_LAND_SPEED=2.0, COM_DISARM_LAND=1.0))
     sitl = Sitl(cfg)
     sitl.start()

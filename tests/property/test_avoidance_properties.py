@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -251,16 +252,47 @@ def test_rotating_scan_and_yaw_together_leaves_ned_thrust_unchanged(msg, yaw, ro
     assert np.allclose(f0, f1, atol=5e-5 * (1 + _eq312(msg)))
 
 
+@st.composite
+def invalid_scans(draw):
+    """Scans with no valid reading, at least one of them below min_distance (and not 0, which
+    is "touching", a valid reading): the rest unused or beyond max_distance."""
+    dmax = draw(dmax_st)
+    dmin = draw(st.integers(2, dmax // 4))
+    reading = st.one_of(st.just(UNUSED), st.integers(dmax + 1, UNUSED - 1), st.integers(1, dmin - 1))
+    d = np.array(draw(st.lists(reading, min_size=72, max_size=72)), dtype=np.int64)
+    d[draw(st.integers(0, 71))] = draw(st.integers(1, dmin - 1))
+    return ObstacleDistance(
+        distances_cm=d, increment_deg=draw(st.integers(1, 10)), min_distance_cm=dmin,
+        max_distance_cm=dmax,
+        # 0 (whole degrees) or a float increment float32 keeps (C reads it as float)
+        increment_f_deg=draw(st.one_of(st.just(0.0), st.floats(-10, 10).filter(lambda x: abs(x) > 0.5))),
+        angle_offset_deg=draw(st.floats(-360, 360)), frame=draw(frames))
+
+
 @SETTINGS
-@given(scans(below_min=True), yaws)
+@given(invalid_scans(), yaws)
 def test_nothing_valid_gives_zero_thrust(msg, yaw) -> None:
     d = msg.distances_cm.astype(np.int64)
-    # keep only invalid readings: unused, beyond max, or below min (but not 0)
-    below = (d > 0) & (d < msg.min_distance_cm)
-    invalid = np.where((d > msg.max_distance_cm) | below, d, UNUSED)
+    assert ((d > 0) & (d < msg.min_distance_cm)).any() and not _valid(msg).any()
     av = Avoidance(REPULSION)
-    assert int(av.ingest(_msg(msg, invalid), yaw, 10)) == 1  # BF_INFO_NO_VALID
+    assert int(av.ingest(msg, yaw, 10)) == 1  # BF_INFO_NO_VALID
     assert np.array_equal(av.thrust(10), [0.0, 0.0])
+
+
+@SETTINGS
+@given(invalid_scans(), yaws, st.integers(0, 71), st.integers(0, 65534))
+def test_a_reading_below_min_is_not_an_obstacle(msg, yaw, j, valid_cm) -> None:
+    # GIVEN a scan with one valid reading among below-min/beyond-max/unused ones
+    d = msg.distances_cm.astype(np.int64).copy()
+    valid_cm = msg.min_distance_cm + valid_cm % (msg.max_distance_cm - msg.min_distance_cm + 1)
+    d[j] = valid_cm
+    one = _msg(msg, d)
+    # THEN the thrust is that of the valid reading alone: eq. 3.12 along its bearing
+    f = _thrust(one, yaw)
+    m = _eq312(one)
+    assert m == pytest.approx(max(msg.max_distance_cm / max(valid_cm, 1) - 1.0, 0.0))
+    b = _bearing_ned(one, j, yaw)
+    assert np.hypot(*(f - m * np.array([-math.cos(b), -math.sin(b)]))) <= 2e-5 * (1 + m)
 
 
 # ---- braking layer -------------------------------------------------------------------
@@ -539,3 +571,76 @@ def test_braking_is_the_least_norm_correction(case) -> None:
     best = _least_norm(t0, u[0], a[0])
     assume(best is not None)  # boxed in: no least-norm point to compare with
     assert np.hypot(*(t0 + corr - best)) <= 1e-4 * (1 + np.abs(best).sum())
+
+
+# ---- NaN and inf straight into C ----------------------------------------------------------
+# The Python wrapper refuses most non-finite input itself (ObstacleDistance, real_array), so the
+# test above mostly checks the wrapper; here every float goes to the C API unfiltered, through
+# cffi, and the C status is checked against the header's rules (bf_status.h):
+#   increment_f / angle_offset not finite, |angle_offset| > 1e6 deg -> BF_ERR_OBSTACLE_ANGLE
+#   |increment_f| > 360 deg                                         -> BF_ERR_OBSTACLE_INCREMENT
+#   yaw not finite or |yaw| > 1e6 rad                               -> BF_ERR_INGEST_YAW
+#   a velocity component NaN/inf or |.| > 1000 m/s                  -> BF_ERR_THRUST_VELOCITY
+#   a setpoint component NaN/inf or |.| > 1000                      -> BF_ERR_APPLY_NOT_FINITE
+# a rejected call leaves the state byte for byte; an accepted one gives finite outputs.
+
+nasty32 = st.one_of(st.sampled_from([math.nan, math.inf, -math.inf, 1e7, -1e7, 2e3, 361.0]),
+                    st.floats(allow_nan=True, allow_infinity=True, width=32))
+
+
+def _f32(x: float) -> float:
+    return float(np.float32(x))
+
+
+@SETTINGS
+@given(nasty32, nasty32, nasty32, st.tuples(nasty32, nasty32, nasty32), st.tuples(nasty32, nasty32, nasty32),
+       st.sampled_from(["spec", "eq2018", "thesis2018"]))
+def test_nan_and_inf_reach_c_and_are_rejected_or_give_finite_outputs(inc_f, off, yaw, vel, sp, prof) -> None:
+    from bambi_fw._native import ffi, lib
+
+    with np.errstate(over="ignore"):
+        inc_f, off, yaw = _f32(inc_f), _f32(off), _f32(yaw)
+        vel, sp = tuple(map(_f32, vel)), tuple(map(_f32, sp))
+    state = ffi.new("bf_avoidance_t *")
+    assert lib.bf_avoidance_init(state, AvoidanceParams(profile=prof, approach_gain=1.0).to_c()) == lib.BF_OK
+    good = ObstacleDistance(distances_cm=np.full(72, 300), increment_deg=5, max_distance_cm=600)
+    rec = good.record.copy()
+    assert lib.bf_avoidance_ingest(state, ffi.cast("const bf_obstacle_msg_t *", ffi.from_buffer(rec)), 0.0, 50) == 0
+    rec["increment_f_deg"], rec["angle_offset_deg"] = inc_f, off
+    snapshot = lambda: bytes(ffi.buffer(state))  # noqa: E731
+
+    # ingest
+    want = set()
+    if not (math.isfinite(inc_f) and math.isfinite(off)) or abs(off) > 1e6:
+        want.add(int(lib.BF_ERR_OBSTACLE_ANGLE))
+    if math.isfinite(inc_f) and abs(inc_f) > 360.0:
+        want.add(int(lib.BF_ERR_OBSTACLE_INCREMENT))
+    if not math.isfinite(yaw) or abs(yaw) > 1e6:
+        want.add(int(lib.BF_ERR_INGEST_YAW))
+    before = snapshot()
+    status = lib.bf_avoidance_ingest(state, ffi.cast("const bf_obstacle_msg_t *", ffi.from_buffer(rec)), yaw, 100)
+    if want:
+        assert status in want, (status, want)
+        assert snapshot() == before
+    else:
+        assert status >= 0
+
+    # thrust
+    out2 = ffi.new("float[2]", [123.0, 456.0])
+    v = ffi.new("float[3]", vel)
+    before = snapshot()
+    status = lib.bf_avoidance_thrust(state, 100, v, out2)
+    if not all(math.isfinite(x) and abs(x) <= 1000.0 for x in vel):
+        assert status == lib.BF_ERR_THRUST_VELOCITY and snapshot() == before
+    else:
+        assert status >= 0 and math.isfinite(out2[0]) and math.isfinite(out2[1])
+
+    # apply
+    out3 = ffi.new("float[3]")
+    p = ffi.new("float[3]", sp)
+    before = snapshot()
+    status = lib.bf_avoidance_apply(state, p, out3)
+    if not all(math.isfinite(x) and abs(x) <= 1000.0 for x in sp):
+        assert status == lib.BF_ERR_APPLY_NOT_FINITE and snapshot() == before
+    else:
+        assert status >= 0 and all(math.isfinite(out3[k]) for k in range(3))

@@ -347,3 +347,19 @@ def test_approach_term_needs_a_reading_inside_the_range() -> None:
     av.ingest(scan({}, increment_deg=5), 0.0, 2_000)
     # WHEN closing fast on the held direction THEN no braking term is added to the zero push
     np.testing.assert_allclose(av.thrust(2_000, (5.0, 0.0, 0.0)), [0.0, 0.0], atol=1e-9)
+
+
+@pytest.mark.parametrize("profile", ["spec", "eq2018", "thesis2018"])
+def test_report_flags_name_the_profile(profile: str) -> None:
+    from bambi_fw.avoidance.module import FLAG_PROFILE_EQ2018, FLAG_PROFILE_THESIS2018, WIRE_FLAGS_MASK
+
+    # GIVEN each profile, one obstacle ahead, a thrust cycle
+    av = Avoidance(AvoidanceParams(profile=profile))
+    av.ingest(ObstacleDistance(distances_cm=np.where(np.arange(72) == 0, 300, 65535), increment_deg=5,
+                               max_distance_cm=600), 0.0, 1_000)
+    av.thrust(1_000)
+    flags = av.report.flags
+    # THEN exactly its own profile bit is set (spec: neither), and both go on the wire
+    assert bool(flags & FLAG_PROFILE_THESIS2018) == (profile == "thesis2018")
+    assert bool(flags & FLAG_PROFILE_EQ2018) == (profile == "eq2018")
+    assert FLAG_PROFILE_THESIS2018 & WIRE_FLAGS_MASK and FLAG_PROFILE_EQ2018 & WIRE_FLAGS_MASK

@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[2]
 COUNT_FILE = ROOT / "build" / "fuzz" / "differential-pytest.json"
 _COUNT = {"streams": 0, "frames": 0, "accepted": 0}
 
-SETTINGS = settings(max_examples=400, deadline=None, derandomize=True,
+SETTINGS = settings(max_examples=400, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 
@@ -128,13 +128,13 @@ def test_c_and_pymavlink_agree_after_mutating_the_whole_stream(stream: bytes,
     _agree(stream, chunks)
 
 
-@settings(max_examples=200, deadline=None, derandomize=True)
+@settings(max_examples=200, deadline=None)
 @given(stream=st.binary(max_size=600))
 def test_c_and_pymavlink_agree_on_raw_bytes(stream: bytes) -> None:
     _agree(stream)
 
 
-@settings(max_examples=100, deadline=None, derandomize=True)
+@settings(max_examples=100, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 def test_c_and_pymavlink_agree_on_generated_streams(seed: int) -> None:
     rng = random.Random(seed)

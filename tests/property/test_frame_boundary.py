@@ -18,7 +18,7 @@ from bambi_fw.mavlink import corpus
 from bambi_fw.mavlink.dialect import new_mavlink
 from bambi_fw.mavlink.frames import MAX_FRAME_LEN, STEP_INGEST, FrameKind, FrameParser
 
-SETTINGS = settings(max_examples=150, deadline=None, derandomize=True,
+SETTINGS = settings(max_examples=150, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])
 
 _profiles = st.sampled_from([AvoidanceParams(), AvoidanceParams(profile="thesis2018"),
@@ -106,7 +106,7 @@ def test_pymavlink_decodes_of_the_same_bytes_raise_only_documented_errors(stream
                 assert not (math.isfinite(m.increment_f) and math.isfinite(m.angle_offset))
 
 
-@settings(max_examples=50, deadline=None, derandomize=True)
+@settings(max_examples=50, deadline=None)
 @given(data=st.one_of(st.text(max_size=5), st.integers(), st.none(), st.lists(st.integers())))
 def test_non_bytes_input_is_an_input_error(data: Any) -> None:
     try:

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from bambi_fw.trajectory import generate_feasible, sample_constant_speed
 
 PROFILE = settings(
-    max_examples=200, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+    max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow]
 )
 RATE = 50.0
 

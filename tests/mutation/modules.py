@@ -53,6 +53,13 @@ PYTHON_TESTS: list[str] = [
 #: left out of the selection: the instruction-count bench reads the objects of the installed
 #: build (not mutmut's copy), and tests no module mutated here
 PYTHON_TESTS_IGNORED: list[str] = ["tests/unit/test_bench.py"]
+#: deselected: a death or exception in FC_REACHED_HOME races the landing against the wall-clock
+#: retry timers of VehicleLink, so its outcome varies with the machine's load (seen failing
+#: unmutated under CI=true); a mutant must not be "killed" by it
+PYTHON_TESTS_DESELECTED: list[str] = [
+    "tests/integration/test_companion_supervision.py::test_companion_death_in_every_state_ends_safe[FC_REACHED_HOME]",
+    "tests/integration/test_companion_supervision.py::test_exception_in_every_state_ends_safe[FC_REACHED_HOME]",
+]
 
 #: environment of every mutation run: the differential at 20,000 messages per case instead
 #: of 100,000 (it then still checks every status path; the full size is `make test`'s)

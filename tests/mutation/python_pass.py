@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from tests.mutation.modules import PYTHON_MODULES, PYTHON_TESTS, PYTHON_TESTS_IGNORED, RUN_ENV
+from tests.mutation.modules import PYTHON_MODULES, PYTHON_TESTS, PYTHON_TESTS_DESELECTED, PYTHON_TESTS_IGNORED, RUN_ENV
 from tests.mutation.scratch import ScratchTree
 
 #: mutmut's status words -> the report's three outcomes (anything else is listed as is)
@@ -46,10 +46,13 @@ def configure(tree: ScratchTree, files: list[str], tests: list[str]) -> None:
     cfg = "\n".join([
         "", "[tool.mutmut]",
         'source_paths = ["bambi_fw/"]',
+        # what the tests read besides the package (C sources, the dialect XML, the README)
+        'also_copy = ["native/", "mavlink_defs/", "benchmarks/", "tests/", "setup.py", "Makefile", "README.md"]',
         f"only_mutate = {_toml_list(files)}",
         f"pytest_add_cli_args_test_selection = {_toml_list(tests)}",
         "pytest_add_cli_args = " + _toml_list(["-p", "no:randomly", "-p", "no:cacheprovider", "-q", "-o", "addopts="]
-                                              + [f"--ignore={t}" for t in PYTHON_TESTS_IGNORED]),
+                                              + [f"--ignore={t}" for t in PYTHON_TESTS_IGNORED]
+                                              + [f"--deselect={t}" for t in PYTHON_TESTS_DESELECTED]),
         'disable_mutation_types = ["string.lower", "string.upper", "string.wrap"]',
         "timeout_multiplier = 5.0", "timeout_constant = 10.0", "",
     ])

@@ -23,6 +23,7 @@ setpoints, one vehicle per endpoint (see the conformance table in the README).
 from __future__ import annotations
 
 import math
+import time
 from pathlib import Path
 from typing import Any
 
@@ -143,8 +144,11 @@ class Sitl:
         cfg = self.cfg
         t0 = self.t_s
         if pacer is None and cfg.lockstep:
+            wall0 = time.perf_counter()
             pacer = LockstepPacer(self._send_step_request, cfg.speed, cfg.lockstep_min_clients,
-                                  cfg.lockstep_timeout_s, stopping=lambda: self._stop)
+                                  cfg.lockstep_timeout_s,
+                                  stopping=lambda: self._stop or (cfg.max_wall_s is not None and
+                                                                  time.perf_counter() - wall0 > cfg.max_wall_s))
         pacer = pacer or RealTimePacer(cfg.speed, self.t_s, self.max_catchup_sim_s)
         self.pacer = pacer
         try:

@@ -123,3 +123,13 @@ def test_speed_caps_the_pace(monkeypatch: pytest.MonkeyPatch) -> None:
 def test_bad_settings_name_the_field(kwargs: dict[str, float], name: str) -> None:
     with pytest.raises(ValueError, match=name):
         LockstepPacer(lambda ns: None, speed=None, **kwargs)  # type: ignore[arg-type]
+
+
+def test_a_lockstep_sitl_nobody_answers_still_stops_at_max_wall_s() -> None:
+    from bambi_fw.sitl import Sitl, SitlConfig
+
+    # GIVEN a lockstep SITL waiting at boot for a client that never comes
+    sitl = Sitl(SitlConfig(connect="udpin:127.0.0.1:0", world="empty", lockstep=True, max_wall_s=0.3))
+    stats = sitl.run()
+    # THEN it gives up at max_wall_s having run no tick (the clock held at 0)
+    assert stats.exit == "MAX_WALL" and stats.sim_s <= sitl.cfg.tick_s and stats.lockstep_steps <= 1

@@ -1,7 +1,7 @@
 """``make mutate``: the C pass and the mutmut pass, each on a copy of the tree; the report.
 
     python -m tests.mutation.run [--c-per-file N|all] [--seed S] [--jobs J] [--no-c]
-        [--no-python] [--modules avoidance,frames,...] [--out build/mutation]
+        [--no-python] [--modules avoidance,frames,...] [--out build/mutation] [--report-only]
 
 Writes ``OUT/c.{json,md}`` and ``OUT/python.{json,md}`` (every mutant, each survivor's diff)
 and ``OUT/summary.json`` (per module: killed / survived / timeout); prints the summary as JSON.
@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 from tests.mutation import c_pass, python_pass, report
+from tests.mutation.explained import EXPLAINED
 from tests.mutation.modules import PYTHON_MODULES
 from tests.mutation.scratch import ScratchTree
 
@@ -51,11 +52,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--modules", type=_modules, default=list(PYTHON_MODULES),
                     help="Python report modules for mutmut (comma-separated)")
     ap.add_argument("--out", type=Path, default=Path("build/mutation"))
+    ap.add_argument("--report-only", action="store_true",
+                    help="re-write the reports from OUT/{c,python}.json (e.g. after explaining survivors)")
     args = ap.parse_args(argv)
     if args.jobs < 1:
         ap.error("--jobs must be >= 1")
     args.out.mkdir(parents=True, exist_ok=True)
     summary: dict[str, object] = {}
+    if args.report_only:
+        for name in ("c", "python"):
+            f = args.out / f"{name}.json"
+            if f.exists():
+                data = json.loads(f.read_text())
+                summary[name] = report.write(args.out, name, data["mutants"], data["meta"], EXPLAINED)
+        (args.out / "summary.json").write_text(json.dumps(summary, indent=1))
+        print(json.dumps(summary, indent=1))
+        return 0
     if not args.no_c:
         from tqdm import tqdm
 
@@ -71,14 +83,14 @@ def main(argv: list[str] | None = None) -> int:
         rows, meta = c_pass.run(args.c_per_file, args.seed, args.jobs, progress)
         bar.close()
         meta["wall_s"] = round(time.perf_counter() - t0, 1)
-        summary["c"] = report.write(args.out, "c", rows, meta)
+        summary["c"] = report.write(args.out, "c", rows, meta, EXPLAINED)
     if not args.no_python:
         t0 = time.perf_counter()
         with ScratchTree() as tree:
             rows = python_pass.run(tree, args.modules, args.jobs)
         meta = {"modules": {m: PYTHON_MODULES[m] for m in args.modules}, "mutants": len(rows),
                 "wall_s": round(time.perf_counter() - t0, 1)}
-        summary["python"] = report.write(args.out, "python", rows, meta)
+        summary["python"] = report.write(args.out, "python", rows, meta, EXPLAINED)
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1))
     print(json.dumps(summary, indent=1))
     return 0

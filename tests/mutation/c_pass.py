@@ -46,7 +46,9 @@ def run(per_file: int | None, seed: int, jobs: int, progress: Callable[[dict[str
     """Sample ``per_file`` mutants of every C file (None: all) and run them on ``jobs`` copies."""
     trees = [ScratchTree() for _ in range(max(1, jobs))]
     try:
-        mutants = [m for f in files for m in sample(f, trees[0].read(f), per_file, seed)]
+        per = [sample(f, trees[0].read(f), per_file, seed) for f in files]
+        # round robin over the files, so that a run cut short still covers each of them
+        mutants = [m for k in range(max(map(len, per), default=0)) for ms in per if k < len(ms) for m in [ms[k]]]
         base = baseline_seconds(trees[0], tests)
         timeout = 3.0 * base + 60.0
         todo = list(mutants)

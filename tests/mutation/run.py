@@ -74,7 +74,12 @@ def main(argv: list[str] | None = None) -> int:
         bar = tqdm(desc="C mutants", unit="mutant", file=sys.stderr)
         counts: dict[str, int] = {}
 
+        partial = args.out / "c.partial.jsonl"  # every row as it comes (a run cut short keeps them)
+        partial.write_text("")
+
         def progress(row: dict) -> None:  # type: ignore[type-arg]
+            with partial.open("a") as fh:
+                fh.write(json.dumps(row) + "\n")
             counts[row["outcome"]] = counts.get(row["outcome"], 0) + 1
             bar.update(1)
             bar.set_postfix(counts)

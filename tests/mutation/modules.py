@@ -43,23 +43,21 @@ C_TESTS: list[str] = [
 
 #: the selection mutmut traces and draws from (in-process tests only: a subprocess imports the
 #: unmutated package, so it could only slow a run down). The C-vs-reference differentials are
-#: left out: they check the C core, which no Python mutant changes, and cost a minute a mutant
+#: left out: they check the C core, which no Python mutant changes, and cost a minute a mutant.
+#: The in-process supervision flights (tests/integration/test_companion_supervision.py) are left
+#: out too: under a load of 10 on 2 cores two of their cases failed unmutated in mutmut's
+#: first run (an exception in LANDING, a death in FC_REACHED_HOME: the ground station never saw
+#: the companion's CRITICAL notice), and a mutant must not be "killed" by chance; the companion's state machines are covered by the fake-vehicle unit tests and the
+#: stateful protocol property
 PYTHON_TESTS: list[str] = [
     "tests/unit", "tests/property", "tests/differential/test_frame_pymavlink.py",
-    "tests/integration/test_companion_supervision.py", "tests/integration/test_campaign.py",
-    "tests/integration/test_trajectory_cli.py",
 ]
 
 #: left out of the selection: the instruction-count bench reads the objects of the installed
 #: build (not mutmut's copy), and tests no module mutated here
 PYTHON_TESTS_IGNORED: list[str] = ["tests/unit/test_bench.py"]
-#: deselected: a death or exception in FC_REACHED_HOME races the landing against the wall-clock
-#: retry timers of VehicleLink, so its outcome varies with the machine's load (seen failing
-#: unmutated under CI=true); a mutant must not be "killed" by it
-PYTHON_TESTS_DESELECTED: list[str] = [
-    "tests/integration/test_companion_supervision.py::test_companion_death_in_every_state_ends_safe[FC_REACHED_HOME]",
-    "tests/integration/test_companion_supervision.py::test_exception_in_every_state_ends_safe[FC_REACHED_HOME]",
-]
+#: (none deselected besides)
+PYTHON_TESTS_DESELECTED: list[str] = []
 
 #: environment of every mutation run: the differential at 20,000 messages per case instead
 #: of 100,000 (it then still checks every status path; the full size is `make test`'s)

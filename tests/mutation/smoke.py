@@ -71,6 +71,13 @@ SMOKE: tuple[SmokeMutant, ...] = (
                 "bf_brake_cycle_init(p, e_clear, tau_s, &c);\n    float a[",
                 "bf_brake_cycle_init(p, tau_s, e_clear, &c);\n    float a[",
                 (U + "test_avoidance_braking.py",), "scan age and sensor-range margin swapped"),
+    SmokeMutant("C-math-nan", "native/src/bf_math.c", "return 0.0f; /* NaN: every ordered comparison is false */",
+                "return 1.0f; /* NaN: every ordered comparison is false */",
+                (U + "test_math.py::test_sincos_of_nan_is_that_of_zero",), "a NaN angle maps to 1 rad, not 0"),
+    SmokeMutant("C-obstacle-hi", "native/src/bf_obstacle.c", "dmax : BF_OBSTACLE_UNUSED - 1u;",
+                "dmax : BF_OBSTACLE_UNUSED - 2u;",
+                (CONV + "::test_a_reading_of_65534_cm_counts_when_max_distance_is_65535",),
+                "the largest valid reading (65534 cm) dropped"),
     # -- Python: avoidance wrapper and frames ------------------------------------------------
     SmokeMutant("Py-params-filter", "bambi_fw/avoidance/params.py",
                 "cfg.filter_cutoff_hz = self.filter_cutoff_hz", "cfg.filter_cutoff_hz = 0.0",

@@ -363,3 +363,18 @@ def test_report_flags_name_the_profile(profile: str) -> None:
     assert bool(flags & FLAG_PROFILE_THESIS2018) == (profile == "thesis2018")
     assert bool(flags & FLAG_PROFILE_EQ2018) == (profile == "eq2018")
     assert FLAG_PROFILE_THESIS2018 & WIRE_FLAGS_MASK and FLAG_PROFILE_EQ2018 & WIRE_FLAGS_MASK
+
+
+def test_a_reading_of_65534_cm_counts_when_max_distance_is_65535() -> None:
+    # GIVEN max_distance 65535 cm (UNUSED itself, the largest the field holds) and one
+    # reading of 65534 cm north, the largest valid distance
+    d = np.full(72, 65535)
+    d[0] = 65534
+    av = Avoidance(AvoidanceParams(gain=1.0))
+    st = av.ingest(ObstacleDistance(distances_cm=d, increment_deg=5, max_distance_cm=65535), 0.0, 1_000)
+    # THEN it is a valid reading (BF_OK, not NO_VALID), the nearest distance is 655.34 m, and
+    # the push is eq. 3.12's K (Dmax / d - 1) = 65535 / 65534 - 1, pointing south
+    assert int(st) == 0
+    f = av.thrust(1_000).astype(np.float64)
+    assert av.report.lowest_distance_m == pytest.approx(655.34, abs=1e-3)
+    assert f[0] == pytest.approx(-(65535 / 65534 - 1.0), rel=1e-2) and abs(f[1]) < 1e-9

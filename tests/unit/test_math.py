@@ -49,3 +49,12 @@ def test_sqrt_is_correctly_rounded_and_isfinite_sorts_specials() -> None:
         assert abs(lib.bf_math_sqrt(float(x)) - float(want)) <= float(np.spacing(want))
     assert [lib.bf_math_isfinite(v) for v in (1.0, 0.0, -3.4e38, math.inf, -math.inf, math.nan)] == \
         [1, 1, 1, 0, 0, 0]
+
+
+@pytest.mark.parametrize("fn", ["deg", "rad"])
+def test_sincos_of_nan_is_that_of_zero(fn: str) -> None:
+    # bf_math.h: a NaN angle maps to 0 (callers validate; this keeps the float -> int step
+    # defined whatever reaches it), so sin = 0 and cos = 1 exactly
+    s, c = ffi.new("float *"), ffi.new("float *")
+    (lib.bf_math_sincos_deg if fn == "deg" else lib.bf_math_sincos_rad)(math.nan, s, c)
+    assert (s[0], c[0]) == (0.0, 1.0)

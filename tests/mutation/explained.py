@@ -7,4 +7,23 @@ goes stale when its source moves, and then simply shows unexplained in the next 
 
 from __future__ import annotations
 
-EXPLAINED: dict[str, str] = {}
+EXPLAINED: dict[str, str] = {
+    # -- C --------------------------------------------------------------------------------------
+    "native/src/bf_lpf.c:30:const:905":
+        "equivalent: delay1 is set from the first sample (initialised = 0) before it is ever "
+        "read, and never read while the filter is off",
+    "native/src/bf_lpf.c:31:const:929":
+        "equivalent: as delay1, delay2 is set from the first sample before it is read",
+    "native/src/bf_brake.c:111:const:4463":
+        "not killed (open): the SSE2 reduction's tie-break between bit-identical constraint "
+        "values when lane 0 holds element 0; the lowest index must win (the scalar loop's "
+        "first hit). Killing it needs two elements whose bounds are equal to the last bit",
+    "native/src/bf_math.c:30:const:973":
+        "killed since: tests/unit/test_math.py::test_sincos_of_nan_is_that_of_zero (smoke C-math-nan)",
+    "native/src/bf_obstacle.c:127:const:4528":
+        "killed since: tests/unit/test_avoidance_conventions.py::"
+        "test_a_reading_of_65534_cm_counts_when_max_distance_is_65535 (smoke C-obstacle-hi)",
+    "native/src/bf_frame.c:57:const:2166":
+        "equivalent: `known` is a flag (bf_frame.h: 0 = not in the dialect); every reader "
+        "(frames.py, the fuzz target) tests it against 0",
+}

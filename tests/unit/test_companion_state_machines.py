@@ -59,6 +59,7 @@ class FakeLink:
     acks_sent: int = 0
     upload_result: int | None = None
     uploads: list[Any] = field(default_factory=list)
+    sent_setpoints: list[tuple[Any, ...]] = field(default_factory=list)  #: (mask, pos, vel, acc, yaw)
 
     # -- what the controllers call --------------------------------------------------------
     def command(self, command: int, *params: float, tries: int = 3) -> Command:
@@ -80,6 +81,7 @@ class FakeLink:
 
     def send_setpoint(self, *args: Any) -> None:
         self.setpoints += 1
+        self.sent_setpoints.append(args)
 
     def statustext(self, severity: int, text: str) -> None:
         self.texts.append(text)
@@ -361,3 +363,71 @@ def test_upload_accepted_on_the_second_try_goes_on_to_the_mission() -> None:
     _step(mc, link)
     assert len(link.uploads) == 2
     assert mc.state is McState.STARTING_PHOTO_MISSION and link.modes_requested()[-1] == pm.MISSION
+
+
+# PX4 SET_POSITION_TARGET_LOCAL_NED type_mask bits (MAVLink common.xml POSITION_TARGET_TYPEMASK)
+IGNORE_VEL = 8 | 16 | 32
+IGNORE_ACC = 64 | 128 | 256
+IGNORE_YAW_RATE = 2048
+
+
+def test_flight_controller_streams_the_trajectory_row_by_row_with_px4_masks() -> None:
+    # GIVEN a trajectory at 50 Hz north at 1 m/s with a feed-forward acceleration and a turning
+    # yaw (every column distinct, so a setpoint names its row)
+    n = 60
+    t = np.arange(n) / 50.0
+    z = np.zeros((n, 3))
+    traj = Trajectory(t_s=t, pos_ned=np.column_stack([t, np.zeros(n), np.full(n, -10.0)]),
+                      vel_ned=np.tile([1.0, 0.0, 0.0], (n, 1)), acc_ned=z, yaw_rad=0.1 * t,
+                      yaw_rate_rad_s=np.full(n, 0.1), rate_hz=50.0, jerk_ned=z,
+                      acc_ff_ned=np.tile([0.3, 0.0, 0.0], (n, 1)))
+    link = FakeLink()
+    link.state.pos_ned, link.state.vel_ned, link.state.mode = np.array([0.0, 0.0, -10.0]), np.zeros(3), pm.LOITER
+    fc = FlightController(link, FcConfig(first_points_s=0.2, mode_change_timeout_s=1.0, max_offboard_tries=3))  # type: ignore[arg-type]
+    # WHEN started THEN a second start is refused while busy
+    assert fc.start(traj) is True and fc.start(traj) is False
+    assert (fc.index, fc.sent) == (0, 0)
+    _fc_step(fc, link, 3)
+    # THEN before OFFBOARD: the first row's position and yaw only, at rest
+    assert link.sent_setpoints
+    for mask, pos, vel, acc, yaw in link.sent_setpoints:
+        assert mask == IGNORE_VEL | IGNORE_ACC | IGNORE_YAW_RATE
+        np.testing.assert_array_equal(pos, traj.pos_ned[0])
+        assert tuple(vel) == (0, 0, 0) and tuple(acc) == (0, 0, 0) and yaw == traj.yaw_rad[0]
+    # WHEN OFFBOARD is entered and the vehicle tracks perfectly, one 20 ms step per row
+    link.state.mode = pm.OFFBOARD
+    link.sent_setpoints.clear()
+    for _ in range(20):
+        _fc_step(fc, link, 1, dt=0.02)
+        if link.sent_setpoints:
+            link.state.pos_ned = np.asarray(link.sent_setpoints[-1][1], dtype=float).copy()
+    flown = [sp for sp in link.sent_setpoints if sp[0] == IGNORE_YAW_RATE]
+    # THEN every setpoint is one trajectory row, position, velocity, feed-forward and yaw, and
+    # the rows follow one per 20 ms from row 0
+    rows = []
+    for mask, pos, vel, acc, yaw in flown:
+        k = int(np.argmin(np.abs(traj.pos_ned[:, 0] - pos[0])))
+        np.testing.assert_array_equal(pos, traj.pos_ned[k])
+        np.testing.assert_array_equal(vel, traj.vel_ned[k])
+        np.testing.assert_array_equal(acc, traj.acc_ff_ned[k])
+        assert yaw == pytest.approx(traj.yaw_rad[k])
+        rows.append(k)
+    assert rows[:5] == [0, 1, 2, 3, 4] and rows == sorted(rows) and len(rows) >= 15
+    assert fc.sent == len(flown)
+
+
+def test_hover_after_an_offboard_loss_holds_where_and_how_the_vehicle_was() -> None:
+    fc, link = _fc(FcConfig(first_points_s=0.2, mode_change_timeout_s=1.0, max_offboard_tries=3))
+    _fc_step(fc, link, 3)
+    link.state.mode = pm.OFFBOARD
+    _fc_step(fc, link, 2)
+    # GIVEN the vehicle at a known point and heading WHEN OFFBOARD is lost
+    link.state.pos_ned, link.state.yaw_rad = np.array([3.0, -2.0, -9.0]), 0.7
+    link.state.mode = pm.LOITER
+    link.sent_setpoints.clear()
+    _fc_step(fc, link, 3)
+    # THEN the hover setpoints hold that point and that yaw
+    assert fc.state is FcState.HOVERING and link.sent_setpoints
+    for _mask, pos, _vel, _acc, yaw in link.sent_setpoints:
+        np.testing.assert_allclose(pos, [3.0, -2.0, -9.0])
+        assert yaw == pytest.approx(0.7)

@@ -32,7 +32,7 @@ for path in mm.walk_mutatable_files():
     m.load()
     for name, code in m.exit_code_by_key.items():
         status = mm.status_by_exit_code[code]
-        diff = mm.get_diff_for_mutant(name, path=m.path) if status not in ("killed",) else ""
+        diff = mm.get_diff_for_mutant(name, path=m.path) if status in ("survived", "timeout", "no tests") else ""
         out.append({"path": str(path), "name": name, "status": status, "diff": diff})
 json.dump(out, sys.stdout)
 '''
@@ -69,7 +69,15 @@ def run(tree: ScratchTree, modules: list[str], jobs: int) -> list[dict[str, Any]
     mutmut = str(Path(sys.executable).with_name("mutmut"))
     # mutmut draws its own progress line (mutants done / total, per outcome)
     subprocess.run([mutmut, "run", "--max-children", str(jobs)], cwd=tree.root, env=env, check=True)
-    dump = subprocess.run([sys.executable, "-c", _DUMP], cwd=tree.root, env=env, check=True,
+    return collect(tree.root, modules)
+
+
+def collect(root: Path, modules: list[str]) -> list[dict[str, Any]]:
+    """The rows of a mutmut run in ``root`` (finished or cut short: mutants not run yet are
+    listed as "not checked")."""
+    env = dict(__import__("os").environ)
+    env["PYTHONPATH"] = str(root)
+    dump = subprocess.run([sys.executable, "-c", _DUMP], cwd=root, env=env, check=True,
                           capture_output=True, text=True).stdout
     by_file = {f: m for m in modules for f in PYTHON_MODULES[m]}
     rows = []

@@ -52,6 +52,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--modules", type=_modules, default=list(PYTHON_MODULES),
                     help="Python report modules for mutmut (comma-separated)")
     ap.add_argument("--out", type=Path, default=Path("build/mutation"))
+    ap.add_argument("--collect-python", type=Path, default=None, metavar="TREE",
+                    help="write the Python report from a mutmut run in TREE (e.g. one cut short)")
     ap.add_argument("--report-only", action="store_true",
                     help="re-write the reports from OUT/{c,python}.json (e.g. after explaining survivors)")
     args = ap.parse_args(argv)
@@ -59,6 +61,14 @@ def main(argv: list[str] | None = None) -> int:
         ap.error("--jobs must be >= 1")
     args.out.mkdir(parents=True, exist_ok=True)
     summary: dict[str, object] = {}
+    if args.collect_python is not None:
+        rows = python_pass.collect(args.collect_python, args.modules)
+        meta = {"modules": {m: PYTHON_MODULES[m] for m in args.modules}, "mutants": len(rows),
+                "collected_from": str(args.collect_python)}
+        summary["python"] = report.write(args.out, "python", rows, meta, EXPLAINED)
+        (args.out / "summary.json").write_text(json.dumps(summary, indent=1))
+        print(json.dumps(summary, indent=1))
+        return 0
     if args.report_only:
         for name in ("c", "python"):
             f = args.out / f"{name}.json"

@@ -378,3 +378,72 @@ def test_a_reading_of_65534_cm_counts_when_max_distance_is_65535() -> None:
     f = av.thrust(1_000).astype(np.float64)
     assert av.report.lowest_distance_m == pytest.approx(655.34, abs=1e-3)
     assert f[0] == pytest.approx(-(65535 / 65534 - 1.0), rel=1e-2) and abs(f[1]) < 1e-9
+
+
+def _cycle_inputs(n: int = 40):
+    rng = np.random.default_rng(17)
+    msgs = []
+    for k in range(n):
+        d = np.full(72, 65535)
+        d[rng.integers(0, 72, 6)] = rng.integers(50, 900, 6)
+        msgs.append(ObstacleDistance(distances_cm=d, increment_deg=5, min_distance_cm=20, max_distance_cm=1000))
+    yaw = rng.uniform(-3.0, 3.0, n).astype(np.float32)
+    t = (np.arange(n, dtype=np.uint64) + 1) * 50_000
+    sp = np.column_stack([rng.uniform(-0.2, 0.2, (n, 2)), np.full(n, -0.5)]).astype(np.float32)
+    vel = np.column_stack([rng.uniform(-4.0, 4.0, (n, 2)), np.zeros(n)]).astype(np.float32)
+    return msgs, yaw, t, sp, vel
+
+
+def test_batch_with_setpoints_and_velocities_equals_the_cycles_one_by_one() -> None:
+    from bambi_fw.avoidance.messages import as_record_array
+
+    # GIVEN 40 scans, yaws, setpoints and velocities, the braking layer and the filter on
+    msgs, yaw, t, sp, vel = _cycle_inputs()
+    params = AvoidanceParams(gain=1.0, filter_cutoff_hz=4.0)
+    one = Avoidance(params)
+    want_f, want_sp, want_d = [], [], []
+    for k, m in enumerate(msgs):
+        one.ingest(m, float(yaw[k]), int(t[k]))
+        want_f.append(one.thrust(int(t[k]), vel[k]))
+        want_sp.append(one.apply(sp[k]))
+        r = one.report
+        want_d.append((r.lowest_distance_m, r.lowest_distance_filtered_m))
+    # WHEN the same cycles go through batch in one call
+    out = Avoidance(params).batch(as_record_array(msgs), yaw, t, sp, vel)
+    # THEN every output row is the per-call one, bit for bit, and every status is OK or info
+    np.testing.assert_array_equal(out.thrust_ne, np.array(want_f))
+    np.testing.assert_array_equal(out.thrust_sp_ned, np.array(want_sp))
+    np.testing.assert_array_equal(out.distance_m, np.array(want_d, dtype=np.float32))
+    assert (out.status >= 0).all()
+    # AND the velocity matters (braking acts on the setpoint), so dropping it would show
+    no_vel = Avoidance(params).batch(as_record_array(msgs), yaw, t, sp)
+    assert not np.array_equal(no_vel.thrust_sp_ned, out.thrust_sp_ned)
+
+
+def test_report_goes_on_the_wire_field_by_field() -> None:
+    from pymavlink.dialects.v20 import common  # noqa: F401  (pymavlink present)
+    from bambi_fw.mavlink.dialect import dialect
+
+    msgs, yaw, t, sp, vel = _cycle_inputs(5)
+    av = Avoidance(AvoidanceParams(gain=1.0))
+    for k, m in enumerate(msgs):
+        av.ingest(m, float(yaw[k]), int(t[k]))
+        av.thrust(int(t[k]), vel[k])
+        av.apply(sp[k])
+    r = av.report
+    mav = dialect().MAVLink(None)
+    decoded = mav.decode(bytearray(r.to_mavlink().pack(mav)))
+    f32 = lambda x: float(np.float32(x))  # noqa: E731
+    assert decoded.time_usec == r.time_us
+    assert list(decoded.desired_thrust) == [f32(x) for x in r.desired_thrust_ned]
+    pairs = {"lowest_distance": r.lowest_distance_m, "lowest_distance_filtered": r.lowest_distance_filtered_m,
+             "avoidance_thrust_n": r.avoidance_thrust_ne[0], "avoidance_thrust_e": r.avoidance_thrust_ne[1],
+             "thrust_setpoint_n": r.thrust_sp_ne[0], "thrust_setpoint_e": r.thrust_sp_ne[1],
+             "brake_thrust_n": r.brake_thrust_ne[0], "brake_thrust_e": r.brake_thrust_ne[1],
+             "brake_margin": r.brake_margin_m}
+    for name, v in pairs.items():
+        got = getattr(decoded, name)
+        assert (math.isnan(got) and math.isnan(v)) or got == f32(v), name
+    # the east/north pairs differ here, so a swapped field shows
+    assert r.avoidance_thrust_ne[0] != r.avoidance_thrust_ne[1] and r.thrust_sp_ne[0] != r.thrust_sp_ne[1]
+    assert decoded.last_status == int(r.last_status)

@@ -18,6 +18,18 @@ EXPLAINED: dict[str, str] = {
         "not killed (open): the SSE2 reduction's tie-break between bit-identical constraint "
         "values when lane 0 holds element 0; the lowest index must win (the scalar loop's "
         "first hit). Killing it needs two elements whose bounds are equal to the last bit",
+    "native/src/bf_brake.c:237:const:9930":
+        "equivalent: -1 and -2 both mean 'no such element'; every reader tests the index "
+        "against 0 (bf_brake_reduce: i4[k] >= 0, best < 0; the caller: j_par >= 0)",
+    "native/src/bf_obstacle.c:223:swap:8905":
+        "not reached on the host: the fused schedule (BF_SCAN_FUSED) is the Cortex-M one, the "
+        "host runs the two-pass one; the Cortex-M cross-check (tests/unit/test_cross_vectors.py, "
+        "emulator, outside the C pass's selection) runs it. The swap compiles only because the "
+        "CFFI build does not treat int-to-pointer warnings as errors",
+    "native/src/bf_obstacle.c:165:cmp:6118":
+        "not killed (open): with include_clear on, a reading above max_distance (not UINT16_MAX) "
+        "maps to max_distance in the distance map the braking layer reads; no test checks that "
+        "map for such readings",
     "native/src/bf_math.c:30:const:973":
         "killed since: tests/unit/test_math.py::test_sincos_of_nan_is_that_of_zero (smoke C-math-nan)",
     "native/src/bf_obstacle.c:127:const:4528":

@@ -30,6 +30,11 @@ EXPLAINED: dict[str, str] = {
         "not killed (open): with include_clear on, a reading above max_distance (not UINT16_MAX) "
         "maps to max_distance in the distance map the braking layer reads; no test checks that "
         "map for such readings",
+    "native/src/bf_avoidance.c:112:const:3919":
+        "equivalent: the stored obstacle_bearing_rad is never read; bf_avoidance_get_report "
+        "overwrites it (atan2 of the direction, or 0 without one)",
+    "native/src/bf_obstacle.c:279:swap:12374":
+        "equivalent: the operands of _mm_and_ps (bitwise AND) swapped",
     "native/src/bf_math.c:30:const:973":
         "killed since: tests/unit/test_math.py::test_sincos_of_nan_is_that_of_zero (smoke C-math-nan)",
     "native/src/bf_obstacle.c:127:const:4528":

@@ -35,6 +35,10 @@ EXPLAINED: dict[str, str] = {
         "overwrites it (atan2 of the direction, or 0 without one)",
     "native/src/bf_obstacle.c:279:swap:12374":
         "equivalent: the operands of _mm_and_ps (bitwise AND) swapped",
+    "native/src/bf_brake.c:279:cmp:11853":
+        "not killed (open): c_lo only scales the rounding tolerance of the interval check "
+        "(tol / c_lo); taking another lane's |t . u| changes decisions within a few ulps of "
+        "infeasible only",
     "native/src/bf_math.c:30:const:973":
         "killed since: tests/unit/test_math.py::test_sincos_of_nan_is_that_of_zero (smoke C-math-nan)",
     "native/src/bf_obstacle.c:127:const:4528":

@@ -39,6 +39,12 @@ EXPLAINED: dict[str, str] = {
         "not killed (open): c_lo only scales the rounding tolerance of the interval check "
         "(tol / c_lo); taking another lane's |t . u| changes decisions within a few ulps of "
         "infeasible only",
+    "native/src/bf_math.c:89:const:2955":
+        "killed by tests/unit/test_math.py (smoke C-atan-const), which this run's C selection "
+        "did not yet include (added to C_TESTS since)",
+    "native/src/bf_saturate.c:64:const:2318":
+        "killed since: tests/unit/test_avoidance_conventions.py::"
+        "test_saturate_refuses_null_outputs_and_inputs (smoke C-saturate-null)",
     "native/src/bf_math.c:30:const:973":
         "killed since: tests/unit/test_math.py::test_sincos_of_nan_is_that_of_zero (smoke C-math-nan)",
     "native/src/bf_obstacle.c:127:const:4528":

@@ -37,6 +37,7 @@ C_FILES: list[str] = [
 C_TESTS: list[str] = [
     "tests/unit/test_avoidance_conventions.py", "tests/unit/test_avoidance_braking.py",
     "tests/unit/test_frame.py", "tests/unit/test_api_validation.py", "tests/unit/test_dialect.py",
+    "tests/unit/test_math.py",
     "tests/property/test_avoidance_properties.py", "tests/property/test_frame_boundary.py",
     "tests/differential/test_frame_pymavlink.py", "tests/differential/test_avoidance_vs_reference.py",
 ]

@@ -447,3 +447,17 @@ def test_report_goes_on_the_wire_field_by_field() -> None:
     # the east/north pairs differ here, so a swapped field shows
     assert r.avoidance_thrust_ne[0] != r.avoidance_thrust_ne[1] and r.thrust_sp_ne[0] != r.thrust_sp_ne[1]
     assert decoded.last_status == int(r.last_status)
+
+
+def test_saturate_refuses_null_outputs_and_inputs() -> None:
+    # bf_saturate.h's contract: a NULL avoidance thrust or output is BF_ERR_NULL, output untouched
+    sp = ffi.new("float[3]", [0.1, -0.1, -0.5])
+    avoid = ffi.new("float[2]", [0.05, 0.02])
+    out = ffi.new("float[3]", [7.0, 7.0, 7.0])
+    args = (ffi.NULL, ffi.NULL, 0.5, 0.9)
+    assert lib.bf_saturate_apply(sp, ffi.NULL, *args, out) == lib.BF_ERR_NULL
+    assert list(out) == [7.0, 7.0, 7.0]
+    assert lib.bf_saturate_apply(sp, avoid, *args, ffi.NULL) == lib.BF_ERR_NULL
+    # and with both given: the sum, unsaturated here (|(0.15, -0.08)| = 0.17 < |Tz| tan = 0.25)
+    assert lib.bf_saturate_apply(sp, avoid, *args, out) == lib.BF_OK
+    np.testing.assert_allclose(list(out), [0.15, -0.08, -0.5], rtol=1e-6)

@@ -45,6 +45,12 @@ EXPLAINED: dict[str, str] = {
     "native/src/bf_saturate.c:64:const:2318":
         "killed since: tests/unit/test_avoidance_conventions.py::"
         "test_saturate_refuses_null_outputs_and_inputs (smoke C-saturate-null)",
+    "native/src/bf_math.c:102:cmp:3274":
+        "killed by tests/unit/test_math.py (smoke C-atan2-abs), which this run's C selection did "
+        "not yet include (added to C_TESTS since)",
+    "native/src/bf_obstacle.c:320:const:14355":
+        "not compiled on the host: the portable two-pass schedule (no SSE2, not fused: "
+        "BF_NO_SIMD builds); the x86-64 build runs the SSE2 one. Outside this run's selection",
     "native/src/bf_math.c:30:const:973":
         "killed since: tests/unit/test_math.py::test_sincos_of_nan_is_that_of_zero (smoke C-math-nan)",
     "native/src/bf_obstacle.c:127:const:4528":

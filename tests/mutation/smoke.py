@@ -67,6 +67,8 @@ SMOKE: tuple[SmokeMutant, ...] = (
     SmokeMutant("C-saturate-null", "native/src/bf_saturate.c", "if (avoid_ne == 0 || out_ned == 0) {",
                 "if (avoid_ne == 1 || out_ned == 0) {",
                 (CONV + "::test_saturate_refuses_null_outputs_and_inputs",), "a NULL avoidance thrust is read"),
+    SmokeMutant("C-atan2-abs", "native/src/bf_math.c", "const float ay = y < 0.0f ? -y : y;",
+                "const float ay = y >= 0.0f ? -y : y;", (U + "test_math.py",), "atan2 with -|y| for |y|"),
     SmokeMutant("C-atan-const", "native/src/bf_math.c", "x = (t - 1.0f) / (t + 1.0f);",
                 "x = (t - 1.0f) / (t + 2.0f);", (U + "test_math.py",),
                 "atan wrong above tan(pi/8) (bearings only)"),

@@ -83,6 +83,9 @@ def decode_companion_mode(custom_mode: int) -> tuple[McState | None, int]:
     return (_STATES[i] if 0 <= i < len(_STATES) else None), (int(custom_mode) >> 8) & 0xFFFF
 
 
+#: uploads of the orthophoto waypoint before the mission is cancelled
+MAX_UPLOAD_TRIES = 3
+
 ABORT_TO_RTL = {McState.CHANGING_TO_AUTO_MODE, McState.STARTING_PHOTO_MISSION,
                 McState.REACHING_MISSION_START_POINT, McState.TAKING_ORTHO_PHOTO,
                 McState.GENERATING_BOUNDARY, McState.COVERAGE_PATH_PLANNING,
@@ -152,6 +155,7 @@ class MissionController:
         self.trigger: MissionTrigger | None = None
         self._t_state = 0.0
         self._cmd: Any = None
+        self._upload_tries = 0
         self._arm_tries = 0
         self.home: tuple[float, float, float] | None = None
         self.trajectory: Any = None
@@ -413,11 +417,20 @@ class MissionController:
             elif st.rel_alt_m > self.trigger.takeoff_alt_m - 0.3:
                 tr = self.trigger
                 self.link.upload_waypoints([(tr.ortho_lat_deg, tr.ortho_lon_deg, tr.ortho_alt_amsl_m)])
+                self._upload_tries = 1
                 self._cmd = None
                 self._go(McState.CHANGING_TO_AUTO_MODE)
         elif s is McState.CHANGING_TO_AUTO_MODE:
             if self.link.upload_result not in (None, M.MAV_MISSION_ACCEPTED):
-                self._refused("mission upload failed")
+                # a duplicated item can draw an error ack that overtakes the acceptance on a
+                # lossy link: upload again, a bounded number of times
+                if self._upload_tries < MAX_UPLOAD_TRIES:
+                    assert self.trigger is not None
+                    tr = self.trigger
+                    self._upload_tries += 1
+                    self.link.upload_waypoints([(tr.ortho_lat_deg, tr.ortho_lon_deg, tr.ortho_alt_amsl_m)])
+                else:
+                    self._refused("mission upload failed")
             elif self.link.upload_result == M.MAV_MISSION_ACCEPTED and t - self._t_state >= self.cfg.auto_mode_delay_s:
                 st.mission_reached = -1
                 self._cmd = self.link.set_mode(pm.MISSION)
@@ -583,9 +596,13 @@ def _drag_per_s() -> float:
 
 def run_companion(url: str, cfg: McConfig | None = None, max_wall_s: float | None = None,
                   signing_key: bytes | None = None, stop_after_missions: int | None = None,
-                  stop: Any = None, restarted: str | None = None) -> dict[str, Any]:
+                  stop: Any = None, restarted: str | None = None, lockstep: bool = False) -> dict[str, Any]:
     """Run the companion until max_wall_s, stop_after_missions completed missions or ``stop``
     (a threading.Event) is set; returns status().
+
+    ``lockstep``: one controller step per step request of a lockstep autopilot (TIMESYNC, see
+    bambi_fw.sitl.pacing.LockstepPacer), answered after the step's setpoints and commands are
+    sent, so the autopilot applies them before its next tick whatever the machine's load.
 
     ``restarted``: why the previous companion process ended (set by the supervisor); this one
     then takes over a vehicle it finds armed or in the air (failsafe) and tells the ground
@@ -596,6 +613,7 @@ def run_companion(url: str, cfg: McConfig | None = None, max_wall_s: float | Non
     mc.restart_reason = restarted
     t0 = time.monotonic()
     last_t = -1.0
+    last_step: int | None = None
     try:
         while (max_wall_s is None or time.monotonic() - t0 < max_wall_s) and not (stop is not None and stop.is_set()):
             try:
@@ -603,7 +621,13 @@ def run_companion(url: str, cfg: McConfig | None = None, max_wall_s: float | Non
             except Exception as exc:  # e.g. a reply that cannot be packed
                 mc.fault(exc, "link")
                 continue
-            if link.state.t_s != last_t:  # one tick per autopilot time step
+            if lockstep:
+                if link.step_request is not None:
+                    if link.step_request != last_step or link.inbox:
+                        last_step = link.step_request
+                        mc.tick()
+                    link.answer_step()
+            elif link.state.t_s != last_t:  # one tick per autopilot time step
                 last_t = link.state.t_s
                 mc.tick()
             elif link.inbox:

@@ -315,3 +315,149 @@ def test_every_status_code_can_be_produced() -> None:
         setattr(cfg, field, value)
         seen.add(lib.bf_avoidance_config_check(cfg))
     assert seen >= set(int(s) for s in Status), sorted(set(int(s) for s in Status) - seen)
+
+
+# GIVEN one obstacle 2 m away at bearing 45 deg (Dmax 6 m, K = 1, filter off, hover 0.5),
+# WHEN the vehicle moves at (3, 1) m/s, THEN eq. 3.9 adds a = v0^2 / (2 d) with v0 the closing
+# speed (3 + 1) / sqrt(2): a = 8 / 4 = 2 m/s^2, times approach_gain * hover / g in thrust.
+@pytest.mark.parametrize("profile", ["eq2018", "spec"])
+@pytest.mark.parametrize("approach_gain", [1.0, 0.5])
+def test_approach_term_of_eq_3_9_by_hand(profile: str, approach_gain: float) -> None:
+    msg = scan({9: 200}, increment_deg=5)
+    u = np.array([math.cos(math.radians(45.0)), math.sin(math.radians(45.0))])
+    av = Avoidance(AvoidanceParams(profile=profile, gain=1.0, approach_gain=approach_gain,
+                                   hover_thrust=0.5, filter_cutoff_hz=0.0))
+    assert av.ingest(msg, 0.0, 1_000) == Status.BF_OK
+    term = approach_gain * 2.0 * 0.5 / 9.80665
+    np.testing.assert_allclose(av.thrust(1_000, (3.0, 1.0, 0.0)), -(2.0 + term) * u, atol=2e-6)
+    # moving away, or across the bearing, adds nothing (v0 <= 0)
+    np.testing.assert_allclose(av.thrust(1_000, (-3.0, -1.0, 0.0)), -2.0 * u, atol=2e-6)
+    np.testing.assert_allclose(av.thrust(1_000, (1.0, -1.0, 0.0)), -2.0 * u, atol=2e-6)
+    # without a velocity, nothing either
+    np.testing.assert_allclose(av.thrust(1_000), -2.0 * u, atol=2e-6)
+    # and the term grows with 1/d: the same speed at 1 m (magnitude 6/1 - 1 = 5) gives a = 4
+    av.ingest(scan({9: 100}, increment_deg=5), 0.0, 2_000)
+    np.testing.assert_allclose(av.thrust(2_000, (3.0, 1.0, 0.0)), -(5.0 + 2.0 * term) * u, atol=4e-6)
+
+
+def test_approach_term_needs_a_reading_inside_the_range() -> None:
+    # GIVEN eq2018 with the approach term, a scan with an obstacle, then one with none in range
+    av = Avoidance(AvoidanceParams(profile="eq2018", gain=1.0, approach_gain=1.0))
+    av.ingest(scan({0: 200}, increment_deg=5), 0.0, 1_000)
+    av.ingest(scan({}, increment_deg=5), 0.0, 2_000)
+    # WHEN closing fast on the held direction THEN no braking term is added to the zero push
+    np.testing.assert_allclose(av.thrust(2_000, (5.0, 0.0, 0.0)), [0.0, 0.0], atol=1e-9)
+
+
+@pytest.mark.parametrize("profile", ["spec", "eq2018", "thesis2018"])
+def test_report_flags_name_the_profile(profile: str) -> None:
+    from bambi_fw.avoidance.module import FLAG_PROFILE_EQ2018, FLAG_PROFILE_THESIS2018, WIRE_FLAGS_MASK
+
+    # GIVEN each profile, one obstacle ahead, a thrust cycle
+    av = Avoidance(AvoidanceParams(profile=profile))
+    av.ingest(ObstacleDistance(distances_cm=np.where(np.arange(72) == 0, 300, 65535), increment_deg=5,
+                               max_distance_cm=600), 0.0, 1_000)
+    av.thrust(1_000)
+    flags = av.report.flags
+    # THEN exactly its own profile bit is set (spec: neither), and both go on the wire
+    assert bool(flags & FLAG_PROFILE_THESIS2018) == (profile == "thesis2018")
+    assert bool(flags & FLAG_PROFILE_EQ2018) == (profile == "eq2018")
+    assert FLAG_PROFILE_THESIS2018 & WIRE_FLAGS_MASK and FLAG_PROFILE_EQ2018 & WIRE_FLAGS_MASK
+
+
+def test_a_reading_of_65534_cm_counts_when_max_distance_is_65535() -> None:
+    # GIVEN max_distance 65535 cm (UNUSED itself, the largest the field holds) and one
+    # reading of 65534 cm north, the largest valid distance
+    d = np.full(72, 65535)
+    d[0] = 65534
+    av = Avoidance(AvoidanceParams(gain=1.0))
+    st = av.ingest(ObstacleDistance(distances_cm=d, increment_deg=5, max_distance_cm=65535), 0.0, 1_000)
+    # THEN it is a valid reading (BF_OK, not NO_VALID), the nearest distance is 655.34 m, and
+    # the push is eq. 3.12's K (Dmax / d - 1) = 65535 / 65534 - 1, pointing south
+    assert int(st) == 0
+    f = av.thrust(1_000).astype(np.float64)
+    assert av.report.lowest_distance_m == pytest.approx(655.34, abs=1e-3)
+    assert f[0] == pytest.approx(-(65535 / 65534 - 1.0), rel=1e-2) and abs(f[1]) < 1e-9
+
+
+def _cycle_inputs(n: int = 40):
+    rng = np.random.default_rng(17)
+    msgs = []
+    for k in range(n):
+        d = np.full(72, 65535)
+        d[rng.integers(0, 72, 6)] = rng.integers(50, 900, 6)
+        msgs.append(ObstacleDistance(distances_cm=d, increment_deg=5, min_distance_cm=20, max_distance_cm=1000))
+    yaw = rng.uniform(-3.0, 3.0, n).astype(np.float32)
+    t = (np.arange(n, dtype=np.uint64) + 1) * 50_000
+    sp = np.column_stack([rng.uniform(-0.2, 0.2, (n, 2)), np.full(n, -0.5)]).astype(np.float32)
+    vel = np.column_stack([rng.uniform(-4.0, 4.0, (n, 2)), np.zeros(n)]).astype(np.float32)
+    return msgs, yaw, t, sp, vel
+
+
+def test_batch_with_setpoints_and_velocities_equals_the_cycles_one_by_one() -> None:
+    from bambi_fw.avoidance.messages import as_record_array
+
+    # GIVEN 40 scans, yaws, setpoints and velocities, the braking layer and the filter on
+    msgs, yaw, t, sp, vel = _cycle_inputs()
+    params = AvoidanceParams(gain=1.0, filter_cutoff_hz=4.0)
+    one = Avoidance(params)
+    want_f, want_sp, want_d = [], [], []
+    for k, m in enumerate(msgs):
+        one.ingest(m, float(yaw[k]), int(t[k]))
+        want_f.append(one.thrust(int(t[k]), vel[k]))
+        want_sp.append(one.apply(sp[k]))
+        r = one.report
+        want_d.append((r.lowest_distance_m, r.lowest_distance_filtered_m))
+    # WHEN the same cycles go through batch in one call
+    out = Avoidance(params).batch(as_record_array(msgs), yaw, t, sp, vel)
+    # THEN every output row is the per-call one, bit for bit, and every status is OK or info
+    np.testing.assert_array_equal(out.thrust_ne, np.array(want_f))
+    np.testing.assert_array_equal(out.thrust_sp_ned, np.array(want_sp))
+    np.testing.assert_array_equal(out.distance_m, np.array(want_d, dtype=np.float32))
+    assert (out.status >= 0).all()
+    # AND the velocity matters (braking acts on the setpoint), so dropping it would show
+    no_vel = Avoidance(params).batch(as_record_array(msgs), yaw, t, sp)
+    assert not np.array_equal(no_vel.thrust_sp_ned, out.thrust_sp_ned)
+
+
+def test_report_goes_on_the_wire_field_by_field() -> None:
+    from pymavlink.dialects.v20 import common  # noqa: F401  (pymavlink present)
+    from bambi_fw.mavlink.dialect import dialect
+
+    msgs, yaw, t, sp, vel = _cycle_inputs(5)
+    av = Avoidance(AvoidanceParams(gain=1.0))
+    for k, m in enumerate(msgs):
+        av.ingest(m, float(yaw[k]), int(t[k]))
+        av.thrust(int(t[k]), vel[k])
+        av.apply(sp[k])
+    r = av.report
+    mav = dialect().MAVLink(None)
+    decoded = mav.decode(bytearray(r.to_mavlink().pack(mav)))
+    f32 = lambda x: float(np.float32(x))  # noqa: E731
+    assert decoded.time_usec == r.time_us
+    assert list(decoded.desired_thrust) == [f32(x) for x in r.desired_thrust_ned]
+    pairs = {"lowest_distance": r.lowest_distance_m, "lowest_distance_filtered": r.lowest_distance_filtered_m,
+             "avoidance_thrust_n": r.avoidance_thrust_ne[0], "avoidance_thrust_e": r.avoidance_thrust_ne[1],
+             "thrust_setpoint_n": r.thrust_sp_ne[0], "thrust_setpoint_e": r.thrust_sp_ne[1],
+             "brake_thrust_n": r.brake_thrust_ne[0], "brake_thrust_e": r.brake_thrust_ne[1],
+             "brake_margin": r.brake_margin_m}
+    for name, v in pairs.items():
+        got = getattr(decoded, name)
+        assert (math.isnan(got) and math.isnan(v)) or got == f32(v), name
+    # the east/north pairs differ here, so a swapped field shows
+    assert r.avoidance_thrust_ne[0] != r.avoidance_thrust_ne[1] and r.thrust_sp_ne[0] != r.thrust_sp_ne[1]
+    assert decoded.last_status == int(r.last_status)
+
+
+def test_saturate_refuses_null_outputs_and_inputs() -> None:
+    # bf_saturate.h's contract: a NULL avoidance thrust or output is BF_ERR_NULL, output untouched
+    sp = ffi.new("float[3]", [0.1, -0.1, -0.5])
+    avoid = ffi.new("float[2]", [0.05, 0.02])
+    out = ffi.new("float[3]", [7.0, 7.0, 7.0])
+    args = (ffi.NULL, ffi.NULL, 0.5, 0.9)
+    assert lib.bf_saturate_apply(sp, ffi.NULL, *args, out) == lib.BF_ERR_NULL
+    assert list(out) == [7.0, 7.0, 7.0]
+    assert lib.bf_saturate_apply(sp, avoid, *args, ffi.NULL) == lib.BF_ERR_NULL
+    # and with both given: the sum, unsaturated here (|(0.15, -0.08)| = 0.17 < |Tz| tan = 0.25)
+    assert lib.bf_saturate_apply(sp, avoid, *args, out) == lib.BF_OK
+    np.testing.assert_allclose(list(out), [0.15, -0.08, -0.5], rtol=1e-6)

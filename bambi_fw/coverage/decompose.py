@@ -15,7 +15,8 @@ from shapely import MultiPolygon, Polygon, box
 from shapely.geometry.base import BaseGeometry
 
 
-def _polys(g: BaseGeometry) -> list[Polygon]:
+def polygons(g: BaseGeometry) -> list[Polygon]:
+    """The non-empty polygons of a (multi)polygon or geometry collection."""
     if g.is_empty:
         return []
     if isinstance(g, Polygon):
@@ -25,7 +26,7 @@ def _polys(g: BaseGeometry) -> list[Polygon]:
 
 def _vertex_heights(region: Polygon | MultiPolygon) -> np.ndarray:
     ys = []
-    for p in _polys(region):
+    for p in polygons(region):
         ys.append(np.asarray(p.exterior.coords)[:, 1])
         ys.extend(np.asarray(r.coords)[:, 1] for r in p.interiors)
     return np.concatenate(ys) if ys else np.zeros(0)
@@ -56,7 +57,7 @@ def boustrophedon_cells(region: Polygon | MultiPolygon, merge_tol_m: float = 1e-
     slabs: list[list[Polygon]] = []
     for lo, hi in zip(events[:-1], events[1:]):
         cut = shapely.set_precision(region.intersection(box(x0 - 1.0, lo, x1 + 1.0, hi)), merge_tol_m)
-        slabs.append([p for p in _polys(cut) if p.area > merge_tol_m])
+        slabs.append([p for p in polygons(cut) if p.area > merge_tol_m])
 
     # Union-find over (slab, piece); merge across a slab boundary when the link is one-to-one.
     ids: dict[tuple[int, int], int] = {}
@@ -97,6 +98,6 @@ def boustrophedon_cells(region: Polygon | MultiPolygon, merge_tol_m: float = 1e-
         cell = shapely.union_all(pieces)
         # Rounding can leave hair-thin seams between trapezoids; a zero buffer closes them.
         cell = cell.buffer(0)
-        cells.extend(_polys(cell) if not isinstance(cell, Polygon) else [cell])
+        cells.extend(polygons(cell) if not isinstance(cell, Polygon) else [cell])
     cells.sort(key=lambda c: (round(c.bounds[1], 6), c.bounds[0]))
     return cells

@@ -28,7 +28,7 @@ from shapely.affinity import affine_transform
 from shapely.geometry.base import BaseGeometry
 
 from bambi_fw.coverage.camera import Camera
-from bambi_fw.coverage.decompose import boustrophedon_cells
+from bambi_fw.coverage.decompose import boustrophedon_cells, polygons
 from bambi_fw.coverage.errors import CoverageInputError
 from bambi_fw.coverage.field import Field
 from bambi_fw.coverage.route import EXACT_MAX_CELLS, TransitRouter, order_cells
@@ -324,14 +324,6 @@ def _from_lane_frame(geom: BaseGeometry, heading_deg: float) -> BaseGeometry:
     return affine_transform(geom, [u[0], w[0], u[1], w[1], 0.0, 0.0])
 
 
-def _polys(g: BaseGeometry) -> list[Polygon]:
-    if g.is_empty:
-        return []
-    if isinstance(g, Polygon):
-        return [g]
-    return [p for p in getattr(g, "geoms", []) if isinstance(p, Polygon) and not p.is_empty]
-
-
 def frame_polygons(centres_en: FloatArray, heading_deg: FloatArray, length_m: float | FloatArray,
                    width_m: float | FloatArray) -> list[Polygon]:
     """Camera frames (rectangles) centred at ``centres_en``, long side along ``heading_deg``."""
@@ -515,7 +507,7 @@ def _check_position(field: Field, ltp: LocalTangentPlane, target: BaseGeometry, 
 def _heading_candidates(region: BaseGeometry) -> list[float]:
     cands = set(float(h) for h in np.arange(0.0, 180.0, 15.0))
     edges = []
-    for p in _polys(region):
+    for p in polygons(region):
         xy = np.asarray(p.exterior.coords)
         d = np.diff(xy, axis=0)
         edges.extend(zip(np.hypot(d[:, 0], d[:, 1]), np.degrees(np.arctan2(d[:, 0], d[:, 1])) % 180.0))

@@ -11,6 +11,7 @@ from matplotlib.patches import PathPatch
 from matplotlib.path import Path as MplPath
 from shapely import Polygon
 
+from bambi_fw.coverage.decompose import polygons
 from bambi_fw.coverage.planner import CoveragePath, frame_polygons
 
 
@@ -23,23 +24,19 @@ def _patch(poly: Polygon, **kw: object) -> PathPatch:
     return PathPatch(MplPath(verts, codes), **kw)  # type: ignore[arg-type]
 
 
-def _polys(g: object) -> list[Polygon]:
-    return [p for p in getattr(g, "geoms", [g]) if isinstance(p, Polygon) and not p.is_empty]
-
-
 def plot_coverage(path: CoveragePath, out_png: str | Path, title: str = "") -> Path:
     """Top view (east right, north up, metres about the origin)."""
     fig = Figure(figsize=(8, 7), dpi=110)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
     first = True
-    for p in _polys(path.field_en):
+    for p in polygons(path.field_en):
         ax.add_patch(_patch(p, fc="#cfe8c4", ec="#3c7a2e", lw=1.5, label="field (holes white)" if first else None))
         first = False
     for k, c in enumerate(path.cells_en):
-        for p in _polys(c):
+        for p in polygons(c):
             ax.add_patch(_patch(p, fc="none", ec="#8e6c00", lw=0.8, ls="--", label="cells" if k == 0 else None))
-    for k, p in enumerate(_polys(path.nofly_en)):
+    for k, p in enumerate(polygons(path.nofly_en)):
         ax.add_patch(_patch(p, fc="#e74c3c", alpha=0.35, ec="#a93226", label="no-fly + margin" if k == 0 else None))
     if len(path.captures_en):
         for f in frame_polygons(path.captures_en, path.capture_heading_deg, path.footprint_length_m, path.swath_width_m):

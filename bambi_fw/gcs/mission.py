@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from bambi_fw.companion.supervisor import last_json
 from bambi_fw.gcs.station import GcsResult, TriggerParams, run_ground_station
 
 
@@ -81,7 +82,7 @@ def fly_mission(cfg: MissionConfig, progress: bool = False) -> dict[str, Any]:
     finally:
         comp_status = _stop(companion, 10.0)
         sitl_out = _stop(sitl, 10.0)
-    summary = summarise(cfg, res, _last_json(comp_status), _last_json(sitl_out))
+    summary = summarise(cfg, res, last_json(comp_status), last_json(sitl_out))
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
     try:
         summary["plots"] = plots(out, res, summary["tracking_window"]["t0_s"], summary["tracking_window"]["t1_s"])
@@ -102,17 +103,6 @@ def _stop(p: subprocess.Popen[str] | None, timeout_s: float) -> str:
         p.kill()
         so, _ = p.communicate(timeout=5)
     return so or ""
-
-
-def _last_json(text: str) -> dict[str, Any]:
-    for line in reversed(text.strip().splitlines()):
-        try:
-            v = json.loads(line)
-            if isinstance(v, dict):
-                return v
-        except json.JSONDecodeError:
-            continue
-    return {}
 
 
 def sitl_csv_tracking(path: Path, t0: float, t1: float) -> dict[str, Any]:

@@ -21,7 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from bambi_fw.gcs.mission import MissionConfig, _last_json, _stop, plots, report, summarise
+from bambi_fw.companion.supervisor import last_json
+from bambi_fw.gcs.mission import MissionConfig, _stop, plots, report, summarise
 from bambi_fw.gcs.station import GcsResult, run_ground_station
 from bambi_fw.px4.house import start_bridge, start_bridge_link, stop_bridge
 from bambi_fw.px4.launcher import Px4Sitl
@@ -109,7 +110,7 @@ def fly_mission_px4(cfg: MissionConfig, progress: bool = False) -> dict[str, Any
     px4_stats = {"min_lidar_m": bstats.get("min_reading_m"), "realtime_factor": cfg.speed,
                  "pacing_slips": "n/a (PX4 lockstep)", "offboard_failsafes": _offboard_failsafes(res),
                  "bridge": bstats, "console": str(px4.workdir / "console.log")}
-    summary = summarise(cfg, res, _last_json(comp_out), px4_stats)
+    summary = summarise(cfg, res, last_json(comp_out), px4_stats)
     t0, t1 = summary["tracking_window"]["t0_s"], summary["tracking_window"]["t1_s"]
     summary["backend"] = "px4"
     summary["tracking_sitl_log"] = ulog_tracking(ulog, t0, t1)

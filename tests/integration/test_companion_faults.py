@@ -15,7 +15,6 @@ Every wait has a wall-clock deadline.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import subprocess
@@ -31,6 +30,7 @@ os.environ.setdefault("MAVLINK20", "1")
 
 from bambi_fw.avoidance.module import FLAG_STALE  # noqa: E402
 from bambi_fw.companion.mission_controller import decode_companion_mode  # noqa: E402
+from bambi_fw.companion.supervisor import last_json  # noqa: E402
 from bambi_fw.gcs import TriggerParams  # noqa: E402
 from bambi_fw.gcs.station import GcsResult, connect, run_ground_station  # noqa: E402
 from bambi_fw.mavlink.dialect import dialect  # noqa: E402
@@ -121,17 +121,6 @@ def _stop(p: subprocess.Popen[str]) -> str:
     return out or ""
 
 
-def _last_json(text: str) -> dict[str, Any]:
-    for line in reversed(text.strip().splitlines()):
-        try:
-            v = json.loads(line)
-        except json.JSONDecodeError:
-            continue
-        if isinstance(v, dict):
-            return v
-    return {}
-
-
 @pytest.fixture
 def field(tmp_path: Path) -> Path:
     return small_field(tmp_path / "field.geojson")
@@ -202,8 +191,8 @@ def fly_through_proxy(tmp: Path, field: Path, blackouts: list[tuple[str, int, fl
     finally:
         if watcher is not None:
             watcher.close()
-        comp = _last_json(_stop(companion)) if companion is not None else {}
-        sitl_stats = _last_json(_stop(sitl))
+        comp = last_json(_stop(companion)) if companion is not None else {}
+        sitl_stats = last_json(_stop(sitl))
         if proxy is not None:
             proxy.stop()
     assert res_box, "ground station did not finish"

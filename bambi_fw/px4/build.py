@@ -316,21 +316,26 @@ def prepare_sources(cfg: Px4BuildConfig, pinned: Pinned | None = None) -> str:
     return origin
 
 
-def apply_patches(cfg: Px4BuildConfig) -> bool:
-    """Reset the tree to bambi-base and apply the series (no-op if already applied). True if applied now."""
+def _reset_tree(cfg: Px4BuildConfig, digest: str, patches: list[Path]) -> bool:
+    """Reset the tree to bambi-base, apply ``patches`` and install the board labels, unless the
+    stamp says the tree already holds ``digest``. True if reset now."""
     src = cfg.src_dir
     stamp = src / ".bambi_patches.sha256"
-    digest = patch_digest(cfg.label)
     if stamp.is_file() and stamp.read_text().strip() == digest:
         return False
     _run(["git", "checkout", "-q", "-f", BASE_TAG], src, "git checkout bambi-base")
     # untracked files of an older series (ignored files such as build/ stay)
     _run(["git", "clean", "-fdq", "--", "src", "msg", "boards"], src, "git clean")
-    for p in patch_files():
+    for p in patches:
         _run(["git", "apply", "--whitespace=nowarn", str(p)], src, f"git apply {p.name}")
     install_labels(cfg)
     stamp.write_text(digest + "\n")
     return True
+
+
+def apply_patches(cfg: Px4BuildConfig) -> bool:
+    """Reset the tree to bambi-base and apply the series (no-op if already applied). True if applied now."""
+    return _reset_tree(cfg, patch_digest(cfg.label), patch_files())
 
 
 def install_labels(cfg: Px4BuildConfig) -> None:
@@ -346,16 +351,7 @@ def install_labels(cfg: Px4BuildConfig) -> None:
 
 def prepare_unpatched(cfg: Px4BuildConfig) -> bool:
     """Keep the second tree at bambi-base (no patch series), with the board labels. True if reset now."""
-    src = cfg.src_dir
-    stamp = src / ".bambi_patches.sha256"
-    digest = base_digest(cfg.label)
-    if stamp.is_file() and stamp.read_text().strip() == digest:
-        return False
-    _run(["git", "checkout", "-q", "-f", BASE_TAG], src, "git checkout bambi-base")
-    _run(["git", "clean", "-fdq", "--", "src", "msg", "boards"], src, "git clean")
-    install_labels(cfg)
-    stamp.write_text(digest + "\n")
-    return True
+    return _reset_tree(cfg, base_digest(cfg.label), [])
 
 
 #: a file that exists once NuttX is in the tree

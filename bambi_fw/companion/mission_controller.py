@@ -174,6 +174,9 @@ class MissionController:
         self.restart_reason: str | None = None
         self._told_restart = False
         self._fs_t_req = 0.0
+        self._mode_t_req = -math.inf
+        #: LAND / RTL asked again because the vehicle was still in OFFBOARD or AUTO.LOITER
+        self.mode_rerequests = 0
         self._injected = False
         #: what "kill:STATE" does (tests in one process replace it)
         self.kill_hook: Any = lambda: os.kill(os.getpid(), signal.SIGKILL)
@@ -468,6 +471,26 @@ class MissionController:
                     self._go(McState.READY, "mission complete")
                 else:
                     self._go(McState.READY, "on ground")
+            else:
+                self._insist_mode(t, pm.LAND if s is McState.LANDING else pm.RTL)
+
+    def _insist_mode(self, t: float, mode: pm.Px4Mode) -> None:
+        """Ask for ``mode`` again while the vehicle is still where the companion left it.
+
+        The request is a COMMAND_LONG with bounded retries; when all of them are lost, the
+        vehicle stays in OFFBOARD with no setpoints, and the offboard-loss failsafe holds it in
+        the air (AUTO.LOITER) for good. Only those two modes are overridden: any other mode is
+        the autopilot's or the pilot's choice (a manual mode, or RTL/LAND already)."""
+        st = self.link.state
+        if st.mode not in (pm.OFFBOARD, pm.LOITER) or st.landed_state == 1:
+            return
+        if (self._cmd is not None and not self._cmd.done) or \
+                t - max(self._t_state, self._mode_t_req) < self.cfg.failsafe_mode_timeout_s:
+            return
+        self._mode_t_req = t
+        self.mode_rerequests += 1
+        self._info(f"BB still {st.mode.name}: {mode.name} again", M.MAV_SEVERITY_WARNING)
+        self._cmd = self.link.set_mode(mode)
 
     def _at_ortho_point(self, radius_m: float = 1.0, speed_m_s: float = 0.3) -> bool:
         """At rest within radius_m of the orthophoto point: MISSION_ITEM_REACHED is sent once,
@@ -571,6 +594,7 @@ class MissionController:
         return {"state": self.state.value, "fc": self.fc.status(), "missions_completed": self.missions_completed,
                 "aborts": self.aborts, "stale_obstacle_events": self.stale_obstacle_events,
                 "denied": self.denied, "faults": self.faults, "failsafes": self.failsafes,
+                "mode_rerequests": self.mode_rerequests,
                 "fault_log": self.fault_log, "restarted": self.restart_reason, "history": self.history}
 
 

@@ -227,7 +227,14 @@ class VehicleLink:
 
     # -- actions -------------------------------------------------------------------------------------
     def command(self, command: int, *params: float, tries: int = 3) -> Command:
+        """Send ``command`` (COMMAND_LONG to the autopilot) with up to ``tries`` tries.
+
+        A new request replaces an unanswered older one of the same command: a COMMAND_ACK
+        names the command, not the request, so with the older one still pending the ACK of
+        the new one would complete the old one, and each later retry's ACK the one before
+        it (a lost ACK then made every ARM retry look unanswered)."""
         c = Command(int(command), tuple(float(p) for p in params), tries=tries)
+        self.commands = [o for o in self.commands if not (o.command == c.command and o.result is None)]
         self.commands.append(c)
         self._service()
         return c

@@ -200,12 +200,21 @@ def fly_through_proxy(tmp: Path, field: Path, blackouts: list[tuple[str, int, fl
     return res_box[0], comp, sitl_stats, proxy
 
 
+def _story(res: GcsResult, comp: dict[str, Any]) -> str:
+    """What a failed flight did, for the assertion message: the run is not reproducible
+    message by message (the proxy's faults meet the scheduler's timing), so say it all."""
+    texts = [f"{t:.2f} {'C' if c == 240 else 'A'} {txt}" for t, c, _, txt in res.statustexts[-25:]]
+    return (f"wall {res.wall_s:.1f} s, ack tries {res.ack_tries}\nmodes {res.modes}\n"
+            f"companion {res.companion_heartbeats}\ncompanion history {comp.get('history')}\n"
+            f"last texts:\n  " + "\n  ".join(texts))
+
+
 def test_companion_recovers_through_lossy_proxy(tmp_path: Path, field: Path) -> None:
     res, comp, sitl, proxy = fly_through_proxy(
         tmp_path, field, [("up", SETPOINT_ID, 3.0, 2.0), ("down", OBSTACLE_ID, 8.0, 2.0)])
-    assert res.ack_result == M.MAV_RESULT_ACCEPTED
-    assert res.completed and res.landed_disarmed
-    assert comp["missions_completed"] == 1 and comp["state"] == "READY"
+    assert res.ack_result == M.MAV_RESULT_ACCEPTED, _story(res, comp)
+    assert res.completed and res.landed_disarmed, _story(res, comp)
+    assert comp["missions_completed"] == 1 and comp["state"] == "READY", _story(res, comp)
     # the injected loss held the vehicle (the SITL never re-enters OFFBOARD by itself), and
     # the mission still completed: the companion re-requested OFFBOARD. A loss that lands
     # while the flight controller is still switching modes is retried there rather than
@@ -218,8 +227,8 @@ def test_companion_recovers_through_lossy_proxy(tmp_path: Path, field: Path) -> 
 
 def test_companion_aborts_cleanly_when_setpoints_never_arrive(tmp_path: Path, field: Path) -> None:
     res, comp, sitl, _ = fly_through_proxy(tmp_path, field, [("up", SETPOINT_ID, 0.0, math.inf)])
-    assert not res.completed and res.landed_disarmed
-    assert comp["missions_completed"] == 0 and comp["state"] == "READY"
+    assert not res.completed and res.landed_disarmed, _story(res, comp)
+    assert comp["missions_completed"] == 0 and comp["state"] == "READY", _story(res, comp)
     states = [st for _, st in comp["history"]]
     assert states[-3:] == ["COVERAGE_FLIGHT", "MISSION_CANCELLING_RTL", "READY"]
     assert "AUTO.RTL" in [m for _, m in res.modes]

@@ -219,6 +219,62 @@ def test_abort_in_the_air_returns_home(state: McState) -> None:
     assert mc.state is McState.READY and mc.missions_completed == 0
 
 
+def _lose_last(link: FakeLink) -> None:
+    """Every try of the last command went unanswered (lost on the way or its ACKs lost)."""
+    c = link.commands[-1]
+    c.sent = c.tries
+
+
+@pytest.mark.parametrize("left_in", [pm.OFFBOARD, pm.LOITER])
+def test_lost_land_request_is_made_again_while_the_vehicle_is_left_in_the_air(left_in: pm.Px4Mode) -> None:
+    # GIVEN a companion LANDING after an abort on the way up, whose AUTO.LAND request was lost:
+    # the vehicle is still in the mode it was left in, in the air
+    mc, link = _ready(McConfig(failsafe_mode_timeout_s=5.0))
+    _send(mc, link, Trigger(1.0))
+    link.answer_last(M.MAV_RESULT_ACCEPTED)
+    link.state.armed, link.state.landed_state = True, 2
+    _step(mc, link)
+    _send(mc, link, Trigger(0.0))
+    assert mc.state is McState.LANDING and link.modes_requested() == [pm.LAND]
+    _lose_last(link)
+    link.state.mode = left_in
+    # WHEN less than failsafe_mode_timeout_s has passed THEN no new request
+    _step(mc, link, dt=0.5, n=9)
+    assert link.modes_requested() == [pm.LAND]
+    # WHEN it has passed THEN AUTO.LAND once more, and a warning says why
+    _step(mc, link, dt=0.5, n=2)
+    assert link.modes_requested() == [pm.LAND, pm.LAND] and mc.mode_rerequests == 1
+    assert "LAND again" in link.texts[-1]
+    # WHEN the vehicle is in AUTO.LAND THEN nothing more is asked; landed and disarmed: READY
+    link.answer_last(M.MAV_RESULT_ACCEPTED)
+    link.state.mode = pm.LAND
+    _step(mc, link, dt=0.5, n=30)
+    assert link.modes_requested() == [pm.LAND, pm.LAND]
+    link.state.armed, link.state.landed_state = False, 1
+    _step(mc, link)
+    assert mc.state is McState.READY
+
+
+def test_lost_rtl_request_is_made_again_but_a_pilots_mode_is_left_alone() -> None:
+    # GIVEN a companion returning home after an abort in the air, the AUTO.RTL request lost
+    mc, link = _ready(McConfig(failsafe_mode_timeout_s=2.0))
+    mc.state = McState.COVERAGE_FLIGHT
+    link.state.armed, link.state.landed_state, link.state.mode = True, 2, pm.OFFBOARD
+    _send(mc, link, Trigger(0.0))
+    assert mc.state is McState.MISSION_CANCELLING_RTL and link.modes_requested() == [pm.RTL]
+    _lose_last(link)
+    # WHEN 3 s pass with the vehicle held in AUTO.LOITER THEN AUTO.RTL once more
+    link.state.mode = pm.LOITER
+    _step(mc, link, dt=0.5, n=6)
+    assert link.modes_requested() == [pm.RTL, pm.RTL]
+    # WHEN that one is lost too but the pilot has taken the vehicle (Position mode) THEN the
+    # companion does not fight the pilot
+    _lose_last(link)
+    link.state.mode = pm.POSCTL
+    _step(mc, link, dt=0.5, n=20)
+    assert link.modes_requested() == [pm.RTL, pm.RTL] and mc.mode_rerequests == 1
+
+
 def test_stop_is_accepted_whatever_the_other_parameters_hold() -> None:
     mc, link = _ready()
     _send(mc, link, Trigger(1.0))

@@ -130,6 +130,22 @@ def test_a_trigger_goes_to_the_inbox_and_an_ack_completes_its_command(pair: tupl
     assert cmd.accepted and cmd.result == M.MAV_RESULT_ACCEPTED
 
 
+def test_a_retry_after_a_lost_ack_is_completed_by_its_own_ack(pair: tuple[Autopilot, VehicleLink]) -> None:
+    # GIVEN an ARM whose single try went unanswered (its ACK was lost on the link)
+    ap, link = pair
+    first = link.arm()
+    first.t_sent -= 2.0  # its 1 s timeout has passed (and it is kept 5 s for a late ACK)
+    assert first.done and not first.accepted
+    ap.receive()
+    # WHEN the companion arms again and the autopilot ACKs that request
+    second = link.arm()
+    assert [m.command for m in ap.receive() if m.get_type() == "COMMAND_LONG"] == [M.MAV_CMD_COMPONENT_ARM_DISARM]
+    ap.send(M.MAVLink_command_ack_message(M.MAV_CMD_COMPONENT_ARM_DISARM, M.MAV_RESULT_ACCEPTED))
+    # THEN the ACK completes the new request (the one the caller waits on), not the stale one
+    _poll_until(link, lambda: second.done)
+    assert second.accepted and first.result is None
+
+
 def test_a_step_request_is_answered_by_answer_step_only(pair: tuple[Autopilot, VehicleLink]) -> None:
     ap, link = pair
     ap.send(M.MAVLink_timesync_message(0, 1_234_000_000))

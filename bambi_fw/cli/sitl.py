@@ -92,6 +92,7 @@ def run(args: argparse.Namespace) -> int:
     out = {"exit": stats.exit, "sim_s": stats.sim_s, "wall_s": stats.wall_s,
            "realtime_factor": stats.realtime_factor, "setpoints_accepted": stats.setpoints_accepted,
            "setpoints_rejected": stats.setpoints_rejected, "offboard_failsafes": stats.offboard_failsafes,
+           "offboard_refused": stats.offboard_refused,
            "min_clearance_m": stats.min_clearance_m, "min_lidar_m": stats.min_lidar_m,
            "pacing_slips": stats.pacing_slips, "slipped_wall_s": stats.slipped_wall_s,
            "lockstep_steps": stats.lockstep_steps, "lockstep_dropped": stats.lockstep_dropped,

@@ -77,6 +77,7 @@ class FlightController:
         self._resume_after_hover = False
         self.sent = 0
         self.offboard_losses = 0
+        self.offboard_requests = 0  #: OFFBOARD mode requests, all flights
         self.paused_s = 0.0
         self.events: list[tuple[float, str]] = []
         #: called with the new state after every transition (the owner's fault injection)
@@ -173,6 +174,7 @@ class FlightController:
             self._go(FcState.FAILED)
             return
         self._tries += 1
+        self.offboard_requests += 1
         self.link.set_mode(pm.OFFBOARD)
         self._go(FcState.WAITING_FOR_MODE_CHANGE)
 
@@ -188,6 +190,7 @@ class FlightController:
                 self._go(FcState.FAILED)
                 return
             self._tries += 1
+            self.offboard_requests += 1
             self._t_state = t
             self.link.set_mode(pm.OFFBOARD)
 
@@ -235,4 +238,5 @@ class FlightController:
     def status(self) -> dict[str, Any]:
         n = len(self.traj) if self.traj is not None else 0
         return {"state": self.state.value, "index": self.index, "n": n, "sent": self.sent,
-                "offboard_losses": self.offboard_losses, "paused_s": self.paused_s}
+                "offboard_losses": self.offboard_losses, "offboard_requests": self.offboard_requests,
+                "paused_s": self.paused_s}

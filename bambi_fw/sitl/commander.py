@@ -198,6 +198,7 @@ class Commander:
         s = self.s
         A = s.M
         if mode == pm.OFFBOARD and not self.can_run(mode):
+            s.stats.offboard_refused += 1
             s.statustext(A.MAV_SEVERITY_WARNING, "Switching to Offboard is currently not available: "
                                                  "no setpoint stream")
             return int(A.MAV_RESULT_TEMPORARILY_REJECTED)

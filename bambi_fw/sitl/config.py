@@ -109,6 +109,7 @@ class SitlStats:
     setpoints_rejected: int = 0
     setpoints_ignored_not_offboard: int = 0
     offboard_failsafes: int = 0
+    offboard_refused: int = 0      #: OFFBOARD requests refused (no setpoint stream)
     obstacle_in_accepted: int = 0
     commands: dict[str, int] = field(default_factory=dict)
     exit: str = "RUNNING"

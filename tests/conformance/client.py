@@ -32,6 +32,7 @@ class Client:
         self.c = connect(backend.client_url)
         self.texts: list[Any] = []
         self.pending: list[Any] = []  #: messages that arrived while a command waited for its ACK
+        self.t_boot_s = -math.inf  #: the autopilot's clock, s: the latest time_boot_ms it sent
         self._hb_sent = 0.0
 
     def close(self) -> None:
@@ -50,16 +51,25 @@ class Client:
         if m is not None and m.get_type() != "BAD_DATA":
             if m.get_type() == "STATUSTEXT":
                 self.texts.append(m)
+            tb = getattr(m, "time_boot_ms", None)
+            if tb is not None and m.get_srcComponent() == 1:
+                self.t_boot_s = max(self.t_boot_s, tb / 1000.0)
             return m
         return None
 
     def wait(self, pred: Callable[[Any], bool], sim_s: float, keep: bool = False) -> Any:
+        """The first message for which ``pred`` holds, within ``sim_s`` of the autopilot's clock
+        (time_boot_ms); None when that passed. On a loaded machine PX4's lockstep runs below its
+        speed factor, so the wall-clock bound is only there for a clock that stopped."""
         for i, m in enumerate(self.pending):
             if pred(m):
                 del self.pending[i]
                 return m
-        deadline = time.monotonic() + self.b.wall(sim_s)
-        while time.monotonic() < deadline:
+        t0 = self.t_boot_s
+        deadline = time.monotonic() + 3.0 + 4.0 * sim_s / self.b.speed
+        while time.monotonic() < deadline and not (math.isfinite(t0) and self.t_boot_s - t0 >= sim_s):
+            if not math.isfinite(t0):
+                t0 = self.t_boot_s
             m = self.recv()
             if m is not None:
                 if pred(m):

@@ -43,6 +43,41 @@ def _ll(backend: Backend, north_m: float, east_m: float) -> tuple[int, int]:
     return int(round(float(lat[0]) * 1e7)), int(round(float(lon[0]) * 1e7))
 
 
+class _Trace:
+    """What the vehicle did while a wait ran (mode, armed, landed state, mission progress, in
+    the autopilot's clock) and what it said: the message of an assertion about a flight."""
+
+    def __init__(self, client: Client) -> None:
+        self.c = client
+        self.events: list[tuple[float, str]] = []
+        self._last: dict[str, str] = {}
+
+    def watching(self, pred: Any) -> Any:
+        def f(m: Any) -> bool:
+            t = m.get_type()
+            if m.get_srcComponent() == 1:
+                ev = {"HEARTBEAT": lambda: ("mode", f"{pm.Px4Mode.from_custom_mode(m.custom_mode).name}"
+                                             f"{' armed' if m.base_mode & pm.MAV_MODE_FLAG_SAFETY_ARMED else ''}"),
+                      "MISSION_CURRENT": lambda: ("current", str(m.seq)),
+                      "MISSION_ITEM_REACHED": lambda: ("reached", str(m.seq)),
+                      "EXTENDED_SYS_STATE": lambda: ("landed_state", str(m.landed_state))}.get(t)
+                if ev is not None:
+                    try:
+                        key, val = ev()
+                    except ValueError:
+                        key, val = "mode", f"custom {m.custom_mode}"
+                    if self._last.get(key) != val:
+                        self._last[key] = val
+                        self.events.append((self.c.t_boot_s, f"{key} {val}"))
+            return bool(pred(m))
+        return f
+
+    def __str__(self) -> str:
+        texts, _ = reassemble(self.c.texts)
+        return ("\n  ".join([""] + [f"{t:7.2f} s {e}" for t, e in self.events])
+                + "\n  texts: " + " | ".join(texts[-15:]))
+
+
 def _local_z(c: Client) -> float:
     m = c.wait(lambda m: m.get_type() == "LOCAL_POSITION_NED", 2.0)
     assert m is not None
@@ -360,8 +395,9 @@ def test_mission_from_the_ground(client: Client, backend: Backend) -> None:
     assert ack is not None and ack.result == M.MAV_RESULT_ACCEPTED
     ack = client.command(M.MAV_CMD_DO_SET_MODE, *pm.set_mode_params(pm.MISSION))
     assert ack is not None and ack.result == M.MAV_RESULT_ACCEPTED
-    last = client.wait(lambda m: m.get_type() == "MISSION_ITEM_REACHED" and m.seq == 2, 60.0)
-    assert last is not None, "the last waypoint was not reached"
+    trace = _Trace(client)
+    last = client.wait(trace.watching(lambda m: m.get_type() == "MISSION_ITEM_REACHED" and m.seq == 2), 60.0)
+    assert last is not None, f"the last waypoint was not reached:{trace}"
 
 
 def test_mission_start_arms_and_flies(client: Client, backend: Backend) -> None:

@@ -29,6 +29,7 @@ import pytest
 os.environ.setdefault("MAVLINK20", "1")
 
 from bambi_fw.avoidance.module import FLAG_STALE  # noqa: E402
+from bambi_fw.companion.flight_controller import FcConfig  # noqa: E402
 from bambi_fw.companion.mission_controller import decode_companion_mode  # noqa: E402
 from bambi_fw.companion.supervisor import last_json  # noqa: E402
 from bambi_fw.gcs import TriggerParams  # noqa: E402
@@ -232,3 +233,13 @@ def test_companion_aborts_cleanly_when_setpoints_never_arrive(tmp_path: Path, fi
     states = [st for _, st in comp["history"]]
     assert states[-3:] == ["COVERAGE_FLIGHT", "MISSION_CANCELLING_RTL", "READY"]
     assert "AUTO.RTL" in [m for _, m in res.modes]
+    # the bounded OFFBOARD retries, counted at both ends: the companion asked exactly
+    # max_offboard_tries times, mode_change_timeout_s apart after first_points_s (simulated
+    # time, lockstep), and the SITL refused each request that reached it (a request is a
+    # COMMAND_LONG with retries, so each reaches it at least once, duplicates count again)
+    fc = FcConfig()
+    assert comp["fc"]["offboard_requests"] == fc.max_offboard_tries, _story(res, comp)
+    assert fc.max_offboard_tries <= sitl["offboard_refused"] <= 6 * fc.max_offboard_tries
+    t_cov, t_rtl = (t for t, st in comp["history"][-3:-1])
+    gave_up_s = fc.first_points_s + fc.max_offboard_tries * fc.mode_change_timeout_s
+    assert t_rtl - t_cov == pytest.approx(gave_up_s, abs=0.25)

@@ -27,9 +27,12 @@ EXPLAINED: dict[str, str] = {
         "emulator, outside the C pass's selection) runs it. The swap compiles only because the "
         "CFFI build does not treat int-to-pointer warnings as errors",
     "native/src/bf_obstacle.c:165:cmp:6118":
-        "not killed (open): with include_clear on, a reading above max_distance (not UINT16_MAX) "
-        "maps to max_distance in the distance map the braking layer reads; no test checks that "
-        "map for such readings",
+        "not reached on the host, killed in the emulator: bf_scan_map serves the fused "
+        "(Cortex-M) and the BF_NO_SIMD schedules, while x86-64 runs bf_scan_sums_sse2, whose "
+        "clear mask is built separately. Applied to the tree, `bambi-fw cross-check --target "
+        "cortex-m4 --vectors 5000 --opt O2` finds 575 of 5,052 cycles differing from the host "
+        "(thrust_sp_out_ned, brake_thrust_ne, brake_margin_m): the vectors draw brake_unseen "
+        "0/1 and readings above max_distance",
     "native/src/bf_avoidance.c:112:const:3919":
         "equivalent: the stored obstacle_bearing_rad is never read; bf_avoidance_get_report "
         "overwrites it (atan2 of the direction, or 0 without one)",

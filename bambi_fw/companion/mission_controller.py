@@ -153,6 +153,7 @@ class MissionController:
         self.fc = self._new_fc()
         self.state = McState.INIT
         self.trigger: MissionTrigger | None = None
+        self._trigger_src: tuple[int, int] | None = None  #: who sent the accepted start
         self._t_state = 0.0
         self._cmd: Any = None
         self._upload_tries = 0
@@ -228,10 +229,16 @@ class MissionController:
             self.denied += 1
             return
         if trig.start:
+            if self.state is not McState.READY and self._retransmission(msg, trig):
+                # the ground station did not get our ACCEPTED (lost on the link) and sent the
+                # same request again: it gets the same answer, and nothing starts twice
+                self.link.ack(msg, M.MAV_RESULT_ACCEPTED)
+                return
             if self.state is not McState.READY or self.link.state.home is None:
                 self.link.ack(msg, M.MAV_RESULT_TEMPORARILY_REJECTED)
                 return
             self.trigger = trig
+            self._trigger_src = (msg.get_srcSystem(), msg.get_srcComponent())
             self.link.ack(msg, M.MAV_RESULT_ACCEPTED)
             self._arm_tries = 0
             self._cmd = None
@@ -239,6 +246,17 @@ class MissionController:
         else:
             self.link.ack(msg, M.MAV_RESULT_ACCEPTED)
             self.abort("stop trigger")
+
+    def _retransmission(self, msg: Any, trig: MissionTrigger) -> bool:
+        """A retry of the start this mission answered: MAVLink's command protocol counts a
+        retry in ``confirmation`` (0 for the first transmission); same sender, same
+        parameters. A fresh start (confirmation 0) while busy is a second mission."""
+        try:
+            retry = int(getattr(msg, "confirmation", 0)) > 0
+        except (TypeError, ValueError):
+            return False
+        return retry and trig == self.trigger and \
+            (msg.get_srcSystem(), msg.get_srcComponent()) == self._trigger_src
 
     def abort(self, why: str) -> None:
         s = self.state

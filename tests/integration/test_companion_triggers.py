@@ -4,9 +4,9 @@ abort by the ground station at a given state.
 GIVEN the SITL (in this process) in lockstep with this test's client and the real companion
 process (``bambi-fw companion --lockstep``)
 WHEN the client sends a start with param1 = 2, a start, a second start while the companion is
-taking off, and a stop
-THEN the companion answers DENIED, ACCEPTED, TEMPORARILY_REJECTED and ACCEPTED (the answers the
-trigger protocol defines), the stop lands the vehicle (AUTO.LAND, not RTL: it is still taking
+taking off, a retry of the first start (confirmation 1), and a stop
+THEN the companion answers DENIED, ACCEPTED, TEMPORARILY_REJECTED, ACCEPTED and ACCEPTED (the
+answers the trigger protocol defines), the stop lands the vehicle (AUTO.LAND, not RTL: it is still taking
 off) and it ends landed, disarmed and READY with no mission counted;
 AND a ground station that aborts at COVERAGE_FLIGHT (run_ground_station(abort_at_state=...))
 gets the vehicle back by AUTO.RTL, landed and disarmed, the mission not completed.
@@ -68,8 +68,9 @@ def test_denied_rejected_and_stop_on_the_real_link(tmp_path: Path) -> None:
     answer_steps(c)
     seen: list[Any] = []
 
-    def trigger(params: list[float]) -> int:
-        c.mav.command_long_send(1, COMPANION_COMPONENT_ID, M.MAV_CMD_BAMBI_START_STOP_MISSION, 0, *params)
+    def trigger(params: list[float], confirmation: int = 0) -> int:
+        c.mav.command_long_send(1, COMPANION_COMPONENT_ID, M.MAV_CMD_BAMBI_START_STOP_MISSION, confirmation,
+                                *params)
         ack = _read_until(c, lambda m: m.get_type() == "COMMAND_ACK"
                           and m.command == M.MAV_CMD_BAMBI_START_STOP_MISSION, seen)
         assert ack is not None, "no COMMAND_ACK for the trigger"
@@ -84,6 +85,8 @@ def test_denied_rejected_and_stop_on_the_real_link(tmp_path: Path) -> None:
         assert trigger(GOOD.params(True)) == M.MAV_RESULT_ACCEPTED
         assert _read_until(c, lambda m: _companion_state(m) == "TAKING_OFF", seen), "never TAKING_OFF"
         assert trigger(GOOD.params(True)) == M.MAV_RESULT_TEMPORARILY_REJECTED
+        # a retry of the accepted start (its ACK lost, say) is answered as the start was
+        assert trigger(GOOD.params(True), confirmation=1) == M.MAV_RESULT_ACCEPTED
         assert trigger(GOOD.params(False)) == M.MAV_RESULT_ACCEPTED
         assert _read_until(c, lambda m: _companion_state(m) == "LANDING", seen), "the stop did not land"
         assert _read_until(c, lambda m: _companion_state(m) == "READY" and not sitl.armed, seen), "not back to READY"

@@ -37,9 +37,11 @@ class Trigger:
     param6: float = 10.0
     param7: float = 0.0
     command: int = int(M.MAV_CMD_BAMBI_START_STOP_MISSION)
+    confirmation: int = 0  #: 0 for a first transmission, the retry count after
+    src_system: int = 255
 
     def get_srcSystem(self) -> int:
-        return 255
+        return self.src_system
 
     def get_srcComponent(self) -> int:
         return 190
@@ -164,6 +166,24 @@ def test_second_start_while_busy_is_temporarily_rejected() -> None:
     # THEN it is TEMPORARILY_REJECTED and the running mission is untouched
     assert result == M.MAV_RESULT_TEMPORARILY_REJECTED
     assert mc.state is McState.ARMING and mc.aborts == 0 and len(link.commands) == arms
+
+
+def test_a_retry_of_the_accepted_start_is_accepted_again_and_starts_nothing() -> None:
+    # GIVEN a companion that accepted a start (its ACCEPTED lost on the way back) and is arming
+    mc, link = _ready()
+    first = Trigger(1.0)
+    assert _send(mc, link, first) == (M.MAV_RESULT_ACCEPTED, 0)
+    arms = len(link.commands)
+    # WHEN the ground station retries that request (confirmation 1, same parameters)
+    # THEN it gets ACCEPTED again, and the running mission is untouched
+    assert _send(mc, link, Trigger(1.0, confirmation=1)) == (M.MAV_RESULT_ACCEPTED, 0)
+    assert mc.state is McState.ARMING and len(link.commands) == arms and mc.trigger is not None
+    # WHEN a retry differs in a parameter, or comes from another ground station THEN it is
+    # another request, and the companion is busy
+    other_alt = Trigger(1.0, param2=first.param2 + 5.0, confirmation=2)
+    assert _send(mc, link, other_alt)[0] == M.MAV_RESULT_TEMPORARILY_REJECTED
+    assert _send(mc, link, Trigger(1.0, confirmation=2, src_system=254))[0] == M.MAV_RESULT_TEMPORARILY_REJECTED
+    assert mc.state is McState.ARMING and len(link.commands) == arms
 
 
 def test_start_before_home_is_known_is_temporarily_rejected() -> None:

@@ -636,6 +636,11 @@ def _drag_per_s() -> float:
     return float(VehicleParams().drag_per_s_at_hover)
 
 
+#: wall s the companion keeps heartbeating after its last mission (run_companion's
+#: stop_after_missions) before it exits
+FINAL_LINGER_S = 2.5
+
+
 def run_companion(url: str, cfg: McConfig | None = None, max_wall_s: float | None = None,
                   signing_key: bytes | None = None, stop_after_missions: int | None = None,
                   stop: Any = None, restarted: str | None = None, lockstep: bool = False) -> dict[str, Any]:
@@ -656,6 +661,7 @@ def run_companion(url: str, cfg: McConfig | None = None, max_wall_s: float | Non
     t0 = time.monotonic()
     last_t = -1.0
     last_step: int | None = None
+    done_wall = math.inf  # when stop_after_missions was reached
     try:
         while (max_wall_s is None or time.monotonic() - t0 < max_wall_s) and not (stop is not None and stop.is_set()):
             try:
@@ -675,7 +681,11 @@ def run_companion(url: str, cfg: McConfig | None = None, max_wall_s: float | Non
             elif link.inbox:
                 mc.tick()
             if stop_after_missions is not None and mc.missions_completed >= stop_after_missions:
-                break
+                # stay FINAL_LINGER_S longer: the ground station learns the end from our READY
+                # HEARTBEAT or STATUSTEXT, and on a lossy link one of each may be lost
+                done_wall = min(done_wall, time.monotonic())
+                if time.monotonic() - done_wall >= FINAL_LINGER_S:
+                    break
     finally:
         link.close()
     return mc.status()

@@ -222,11 +222,13 @@ def run_ground_station(url: str, trigger: TriggerParams | None = None, timeout_s
                 if src[1] == COMPANION_COMPONENT_ID and text.startswith("BB_"):
                     state = text[3:].split("-", 1)[0]
                     res.states.append((t_fcu, state))
+                    busy_seen = busy_seen or state != "READY"
                     if abort_at_state is not None and state == abort_at_state and not aborted:
                         aborted = True
                         c.mav.command_long_send(1, COMPANION_COMPONENT_ID, M.MAV_CMD_BAMBI_START_STOP_MISSION,
                                                 0, *trigger.params(False))
-                    if state == "READY" and any(st == "ARMING" for _, st in res.states) and not finished:
+                    # any state but READY since the start (the ARMING text alone may be lost)
+                    if state == "READY" and busy_seen and not finished:
                         res.completed = "mission complete" in text
                         finished = True
             elif t == "EXTENDED_SYS_STATE" and src == (1, 1):

@@ -29,6 +29,9 @@ class Faults:
     reorder_delay_s: float = 0.05
     msgids: frozenset[int] | None = None  #: apply only to these message ids (None = all)
     blackout: bool = False         #: drop everything matching msgids
+    #: message ids always dropped, while the rest of the traffic sees the faults above (a
+    #: stream that never arrives on an otherwise lossy link)
+    blocked: frozenset[int] = frozenset()
 
     def __post_init__(self) -> None:
         for n in ("drop", "duplicate", "reorder"):
@@ -90,6 +93,9 @@ class LinkProxy:
     def _enqueue(self, direction: str, data: bytes) -> None:
         f = self.faults[direction]
         now = time.monotonic()
+        if f.blocked and _msgid(data) in f.blocked:
+            self.stats.dropped += 1
+            return
         if f.msgids is None or _msgid(data) in f.msgids:
             if f.blackout or self._rng.random() < f.drop:
                 self.stats.dropped += 1

@@ -128,9 +128,12 @@ def field(tmp_path: Path) -> Path:
 
 
 def fly_through_proxy(tmp: Path, field: Path, blackouts: list[tuple[str, int, float, float]],
-                      timeout_s: float = 300.0) -> tuple[GcsResult, dict[str, Any], dict[str, Any], LinkProxy]:
+                      timeout_s: float = 300.0, blocked_up: frozenset[int] = frozenset(),
+                      ) -> tuple[GcsResult, dict[str, Any], dict[str, Any], LinkProxy]:
     """The mission with the companion behind a lossy proxy. ``blackouts``: (direction, msgid,
-    start s after COVERAGE_FLIGHT began, duration s; simulated time, inf = for good)."""
+    start s after COVERAGE_FLIGHT began, duration s; simulated time, inf = for good);
+    ``blocked_up``: message ids that never reach the SITL, from the start."""
+    up = Faults(**LOSSY, blocked=blocked_up)
     port_file = tmp / "sitl.port"
     sitl = subprocess.Popen(_cli("sitl", "--connect", "udpin:127.0.0.1:0", "--speed", str(SPEED), "--world", "house",
                                  "--port-file", str(port_file), "--max-wall-s", str(timeout_s + 10), "--json",
@@ -146,7 +149,7 @@ def fly_through_proxy(tmp: Path, field: Path, blackouts: list[tuple[str, int, fl
             assert time.monotonic() < deadline and sitl.poll() is None, "SITL did not start"
             time.sleep(0.05)
         port = int(port_file.read_text())
-        proxy = LinkProxy(("127.0.0.1", port), up=Faults(**LOSSY), down=Faults(**LOSSY), seed=7)
+        proxy = LinkProxy(("127.0.0.1", port), up=up, down=Faults(**LOSSY), seed=7)
         proxy.start()
         companion = subprocess.Popen(_cli("companion", "--connect", f"udpout:127.0.0.1:{proxy.port}", "--field",
                                           str(field), "--missions", "1", "--max-wall-s", str(timeout_s), "--json", "--lockstep"),
@@ -186,7 +189,7 @@ def fly_through_proxy(tmp: Path, field: Path, blackouts: list[tuple[str, int, fl
                     proxy.faults[direction] = Faults(blackout=True, msgids=frozenset({msgid}))
                 elif not on and i in active and t_fcu >= t_cov + start + dur:
                     del active[i]
-                    proxy.faults[direction] = Faults(**LOSSY)
+                    proxy.faults[direction] = up if direction == "up" else Faults(**LOSSY)
                     blackouts[i] = (direction, msgid, math.inf, 0.0)  # done
         gcs.join(timeout=5)
     finally:
@@ -227,7 +230,10 @@ def test_companion_recovers_through_lossy_proxy(tmp_path: Path, field: Path) -> 
 
 
 def test_companion_aborts_cleanly_when_setpoints_never_arrive(tmp_path: Path, field: Path) -> None:
-    res, comp, sitl, _ = fly_through_proxy(tmp_path, field, [("up", SETPOINT_ID, 0.0, math.inf)])
+    # no setpoint ever reaches the SITL (the rest of the link stays lossy): deterministic, as
+    # a blackout started on the companion's COVERAGE_FLIGHT heartbeat is not (that heartbeat
+    # may be lost, and the first OFFBOARD request then succeed before the blackout)
+    res, comp, sitl, _ = fly_through_proxy(tmp_path, field, [], blocked_up=frozenset({SETPOINT_ID}))
     assert not res.completed and res.landed_disarmed, _story(res, comp)
     assert comp["missions_completed"] == 0 and comp["state"] == "READY", _story(res, comp)
     states = [st for _, st in comp["history"]]

@@ -241,11 +241,12 @@ def test_companion_aborts_cleanly_when_setpoints_never_arrive(tmp_path: Path, fi
     assert "AUTO.RTL" in [m for _, m in res.modes]
     # the bounded OFFBOARD retries, counted at both ends: the companion asked exactly
     # max_offboard_tries times, mode_change_timeout_s apart after first_points_s (simulated
-    # time, lockstep), and the SITL refused each request that reached it (a request is a
-    # COMMAND_LONG with retries, so each reaches it at least once, duplicates count again)
+    # time, lockstep), and the SITL refused what reached it. A request's own retries come 1 s
+    # of wall time apart, slower than the next request at 8x, which replaces it: a request
+    # whose first copy is lost may never arrive, a duplicated one is refused twice
     fc = FcConfig()
     assert comp["fc"]["offboard_requests"] == fc.max_offboard_tries, _story(res, comp)
-    assert fc.max_offboard_tries <= sitl["offboard_refused"] <= 6 * fc.max_offboard_tries
+    assert 1 <= sitl["offboard_refused"] <= 6 * fc.max_offboard_tries
     t_cov, t_rtl = (t for t, st in comp["history"][-3:-1])
     gave_up_s = fc.first_points_s + fc.max_offboard_tries * fc.mode_change_timeout_s
     assert t_rtl - t_cov == pytest.approx(gave_up_s, abs=0.25)

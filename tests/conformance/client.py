@@ -58,16 +58,19 @@ class Client:
         return None
 
     def wait(self, pred: Callable[[Any], bool], sim_s: float, keep: bool = False) -> Any:
-        """The first message for which ``pred`` holds, within ``sim_s`` of the autopilot's clock
-        (time_boot_ms); None when that passed. On a loaded machine PX4's lockstep runs below its
-        speed factor, so the wall-clock bound is only there for a clock that stopped."""
+        """The first message for which ``pred`` holds; None after ``sim_s`` with a margin
+        (``Backend.wall``'s, turned into simulated time) of the autopilot's clock
+        (time_boot_ms). On a loaded machine PX4's lockstep runs below its speed factor, so
+        the clock it keeps is the measure; the wall-clock bound, three times that margin,
+        is only there for a clock that stopped."""
         for i, m in enumerate(self.pending):
             if pred(m):
                 del self.pending[i]
                 return m
         t0 = self.t_boot_s
-        deadline = time.monotonic() + 3.0 + 4.0 * sim_s / self.b.speed
-        while time.monotonic() < deadline and not (math.isfinite(t0) and self.t_boot_s - t0 >= sim_s):
+        budget_sim_s = self.b.wall(sim_s) * self.b.speed
+        deadline = time.monotonic() + 3.0 * self.b.wall(sim_s)
+        while time.monotonic() < deadline and not (math.isfinite(t0) and self.t_boot_s - t0 >= budget_sim_s):
             if not math.isfinite(t0):
                 t0 = self.t_boot_s
             m = self.recv()

@@ -546,4 +546,8 @@ def test_rtl_returns_home_and_lands(client: Client, backend: Backend) -> None:
     assert client.wait(lambda m: m.get_type() == "HEARTBEAT" and m.get_srcComponent() == 1
                        and not m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED, 60.0) is not None
     p = client.wait(lambda m: m.get_type() == "LOCAL_POSITION_NED", 2.0)
-    assert p is not None and math.hypot(p.x, p.y) < 1.5 and abs(p.z) < 0.5
+    on_ground = client.wait(lambda m: m.get_type() == "EXTENDED_SYS_STATE", 2.0)
+    assert on_ground is not None and on_ground.landed_state == M.MAV_LANDED_STATE_ON_GROUND
+    # home within the landing's spread; the height is the estimator's, which on PX4 (SIH's
+    # barometer) wanders by about +-0.6 m on the ground after a flight, so it is bounded loosely
+    assert p is not None and math.hypot(p.x, p.y) < 1.5 and abs(p.z) < 1.0, (p.x, p.y, p.z)

@@ -70,17 +70,31 @@ class McState(enum.Enum):
 _STATES = list(McState)
 
 
-def encode_companion_mode(state: McState, missions_completed: int) -> int:
+def encode_companion_mode(state: McState, missions_completed: int, missions_started: int = 0) -> int:
     """The companion's HEARTBEAT custom_mode: bits 0-7 = 1 + index of the state in McState,
-    bits 8-23 = completed missions. A periodic, redundant copy of the BB_<STATE> STATUSTEXTs
-    (one lost STATUSTEXT on UDP must not hide a state from the ground station)."""
-    return (_STATES.index(state) + 1) | ((int(missions_completed) & 0xFFFF) << 8)
+    bits 8-23 = completed missions, bits 24-31 = accepted starts (mod 256). A periodic,
+    redundant copy of the BB_<STATE> STATUSTEXTs (one lost STATUSTEXT on UDP must not hide a
+    state from the ground station). The start count tells a late READY HEARTBEAT from before
+    a start (a link that reorders delivers it after the start's ARMING) from the READY that
+    ends the mission."""
+    return ((_STATES.index(state) + 1) | ((int(missions_completed) & 0xFFFF) << 8)
+            | ((int(missions_started) & 0xFF) << 24))
 
 
 def decode_companion_mode(custom_mode: int) -> tuple[McState | None, int]:
     """(state, completed missions) from a companion HEARTBEAT custom_mode (state None if 0/unknown)."""
     i = (int(custom_mode) & 0xFF) - 1
     return (_STATES[i] if 0 <= i < len(_STATES) else None), (int(custom_mode) >> 8) & 0xFFFF
+
+
+def companion_mode_starts(custom_mode: int) -> int:
+    """Accepted starts (mod 256) from a companion HEARTBEAT custom_mode."""
+    return (int(custom_mode) >> 24) & 0xFF
+
+
+#: a restarted companion counts its starts from here, so that its READY differs from the
+#: READY its predecessor sent before the mission it took over
+RESTARTED_STARTS = 0x80
 
 
 #: uploads of the orthophoto waypoint before the mission is cancelled
@@ -163,6 +177,7 @@ class MissionController:
         self.path: Any = None
         self.history: list[tuple[float, str]] = []
         self.missions_completed = 0
+        self.missions_started = 0  #: accepted starts (mod 256 on the wire); see encode_companion_mode
         self.aborts = 0
         self.stale_obstacle_events = 0
         self._stale = False
@@ -197,7 +212,7 @@ class MissionController:
         self.state = s
         self._t_state = self.link.state.t_s
         self.history.append((self._t_state, s.value))
-        self.link.heartbeat_custom_mode = encode_companion_mode(s, self.missions_completed)
+        self.link.heartbeat_custom_mode = encode_companion_mode(s, self.missions_completed, self.missions_started)
         self.link.heartbeat_now()
         self.link.statustext(M.MAV_SEVERITY_INFO, f"BB_{s.value}-{note}"[:50])
         self._inject(s.value)
@@ -242,6 +257,7 @@ class MissionController:
             self.link.ack(msg, M.MAV_RESULT_ACCEPTED)
             self._arm_tries = 0
             self._cmd = None
+            self.missions_started += 1
             self._go(McState.ARMING)
         else:
             self.link.ack(msg, M.MAV_RESULT_ACCEPTED)
@@ -309,7 +325,8 @@ class MissionController:
         self.state = McState.FAILSAFE_LAND
         self._t_state = self.link.state.t_s
         self._fs_t_req = self._t_state
-        self.link.heartbeat_custom_mode = encode_companion_mode(McState.FAILSAFE_LAND, self.missions_completed)
+        self.link.heartbeat_custom_mode = encode_companion_mode(McState.FAILSAFE_LAND, self.missions_completed,
+                                                               self.missions_started)
         try:
             self.link.drop_exchanges()
             self._cmd = self.link.set_mode(pm.LAND)
@@ -658,6 +675,8 @@ def run_companion(url: str, cfg: McConfig | None = None, max_wall_s: float | Non
     link = VehicleLink(url, signing_key=signing_key)
     mc = MissionController(link, cfg)
     mc.restart_reason = restarted
+    if restarted is not None:
+        mc.missions_started = RESTARTED_STARTS
     t0 = time.monotonic()
     last_t = -1.0
     last_step: int | None = None

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from bambi_fw.companion.mission_controller import McState, decode_companion_mode
+from bambi_fw.companion.mission_controller import McState, companion_mode_starts, decode_companion_mode
 from bambi_fw.companion.vehicle import COMPANION_COMPONENT_ID
 from bambi_fw.mavlink import px4_modes as pm
 from bambi_fw.mavlink.dialect import dialect
@@ -144,6 +144,7 @@ def run_ground_station(url: str, trigger: TriggerParams | None = None, timeout_s
     aborted = False
     finished = False
     missions0: int | None = None
+    starts0: int | None = None  # the companion's start count before our start
     busy_seen = False
     t_fcu = 0.0
     comp_hb_wall = math.nan
@@ -180,16 +181,25 @@ def run_ground_station(url: str, trigger: TriggerParams | None = None, timeout_s
                             print(f"[{t_fcu:8.2f} s] companion silent for {now - comp_hb_wall:.1f} s", flush=True)
                     comp_hb_wall = now
                     hb_state, missions = decode_companion_mode(msg.custom_mode)
+                    starts = companion_mode_starts(msg.custom_mode)
                     if hb_state is not None:
                         if missions0 is None:
                             missions0 = missions
+                        if starts0 is None:
+                            # the trigger goes out only after the first heartbeat; if every
+                            # READY before it was lost, this is already our mission's count
+                            ours = hb_state is not McState.READY and res.ack_result == M.MAV_RESULT_ACCEPTED
+                            starts0 = (starts - 1) & 0xFF if ours else starts
                         last = res.companion_heartbeats[-1] if res.companion_heartbeats else None
                         if last is None or last[1:] != (hb_state.value, missions):
                             res.companion_heartbeats.append((t_fcu, hb_state.value, missions))
                         if hb_state is not McState.READY:
                             busy_seen = True
-                        elif busy_seen and res.ack_result == M.MAV_RESULT_ACCEPTED and not finished:
-                            # the mission ended even if its BB_READY STATUSTEXT was lost
+                        elif (busy_seen and res.ack_result == M.MAV_RESULT_ACCEPTED and not finished
+                              and starts != starts0):
+                            # the mission ended even if its BB_READY STATUSTEXT was lost; a
+                            # READY with the old start count is a late copy from before the
+                            # start (reordered on the link), not the end
                             res.completed = missions > missions0
                             finished = True
                 elif src == (1, 1):

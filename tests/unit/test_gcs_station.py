@@ -24,11 +24,12 @@ M = dialect()
 
 class ScriptedVehicle(threading.Thread):
     """Companion (1, 240) and autopilot (1, 1) on one socket. Until the start trigger comes the
-    companion heartbeats READY; then it ACKs the trigger and sends ``texts`` (its BB_ progress
-    as STATUSTEXTs, nothing else: its busy heartbeats are lost), and the autopilot says landed
-    and disarmed."""
+    companion heartbeats READY (no start yet); then it ACKs the trigger and sends ``texts``:
+    a string is a BB_ progress STATUSTEXT, a (state, completed missions, starts) tuple a
+    companion HEARTBEAT (nothing else arrives: the other busy heartbeats are lost), and the
+    autopilot says landed and disarmed."""
 
-    def __init__(self, texts: list[str]) -> None:
+    def __init__(self, texts: list[str | tuple[McState, int, int]]) -> None:
         super().__init__(daemon=True)
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind(("127.0.0.1", 0))
@@ -67,8 +68,15 @@ class ScriptedVehicle(threading.Thread):
                        COMPANION_COMPONENT_ID)
         self._send(M.MAVLink_command_ack_message(M.MAV_CMD_BAMBI_START_STOP_MISSION, M.MAV_RESULT_ACCEPTED),
                    COMPANION_COMPONENT_ID)
-        for text in self.texts:
-            self._send(M.MAVLink_statustext_message(M.MAV_SEVERITY_INFO, text.encode()), COMPANION_COMPONENT_ID)
+        for item in self.texts:
+            if isinstance(item, str):
+                msg = M.MAVLink_statustext_message(M.MAV_SEVERITY_INFO, item.encode())
+            else:
+                msg = M.MAVLink_heartbeat_message(M.MAV_TYPE_ONBOARD_CONTROLLER, M.MAV_AUTOPILOT_INVALID,
+                                                  pm.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+                                                  encode_companion_mode(*item), M.MAV_STATE_ACTIVE, 3)
+            self._send(msg, COMPANION_COMPONENT_ID)
+            time.sleep(0.01)  # in this order at the station
         while time.monotonic() < end and not self.done.is_set():
             self._read()
             self._send(M.MAVLink_heartbeat_message(M.MAV_TYPE_QUADROTOR, M.MAV_AUTOPILOT_PX4,
@@ -79,7 +87,7 @@ class ScriptedVehicle(threading.Thread):
         self.sock.close()
 
 
-def _fly(texts: list[str]) -> Any:
+def _fly(texts: list[str | tuple[McState, int, int]]) -> Any:
     v = ScriptedVehicle(texts)
     v.start()
     try:
@@ -105,3 +113,23 @@ def test_a_ready_without_any_state_since_the_start_ends_nothing() -> None:
     # THEN the station waits (to its timeout), nothing is completed
     assert res.ack_result == M.MAV_RESULT_ACCEPTED
     assert not res.completed and not res.landed_disarmed and res.wall_s >= 7.5
+
+
+def test_a_late_ready_heartbeat_from_before_the_start_ends_nothing() -> None:
+    # GIVEN a link that reorders: the READY heartbeat sent just before the start (start count
+    # 0) arrives after the mission's ARMING heartbeat (start count 1), and nothing follows
+    res = _fly([(McState.ARMING, 0, 1), (McState.READY, 0, 0)])
+    # THEN it is not the end of the mission: the station waits (to its timeout)
+    assert res.ack_result == M.MAV_RESULT_ACCEPTED
+    assert not res.completed and not res.landed_disarmed and res.wall_s >= 7.5
+    assert [st for _, st, _ in res.companion_heartbeats] == ["READY", "ARMING", "READY"]
+
+
+def test_the_ready_heartbeat_of_this_start_ends_the_mission() -> None:
+    # GIVEN the same late READY, then the mission's own heartbeats to its READY (one mission
+    # completed, start count 1), and every STATUSTEXT lost
+    res = _fly([(McState.ARMING, 0, 1), (McState.READY, 0, 0), (McState.TAKING_OFF, 0, 1),
+                (McState.LANDING, 0, 1), (McState.READY, 1, 1)])
+    # THEN that READY ends it, completed, well before the timeout
+    assert res.ack_result == M.MAV_RESULT_ACCEPTED
+    assert res.completed and res.landed_disarmed and res.wall_s < 6.0

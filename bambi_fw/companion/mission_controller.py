@@ -208,11 +208,15 @@ class MissionController:
         fc.on_enter = lambda st: self._inject("FC_" + st.value)
         return fc
 
+    def _publish_mode(self, s: McState) -> None:
+        """Set the state and counters that every HEARTBEAT of the link carries from now on."""
+        self.link.heartbeat_custom_mode = encode_companion_mode(s, self.missions_completed, self.missions_started)
+
     def _go(self, s: McState, note: str = "") -> None:
         self.state = s
         self._t_state = self.link.state.t_s
         self.history.append((self._t_state, s.value))
-        self.link.heartbeat_custom_mode = encode_companion_mode(s, self.missions_completed, self.missions_started)
+        self._publish_mode(s)
         self.link.heartbeat_now()
         self.link.statustext(M.MAV_SEVERITY_INFO, f"BB_{s.value}-{note}"[:50])
         self._inject(s.value)
@@ -325,8 +329,7 @@ class MissionController:
         self.state = McState.FAILSAFE_LAND
         self._t_state = self.link.state.t_s
         self._fs_t_req = self._t_state
-        self.link.heartbeat_custom_mode = encode_companion_mode(McState.FAILSAFE_LAND, self.missions_completed,
-                                                               self.missions_started)
+        self._publish_mode(McState.FAILSAFE_LAND)
         try:
             self.link.drop_exchanges()
             self._cmd = self.link.set_mode(pm.LAND)

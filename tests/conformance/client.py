@@ -67,12 +67,8 @@ class Client:
             if pred(m):
                 del self.pending[i]
                 return m
-        t0 = self.t_boot_s
-        budget_sim_s = self.b.wall(sim_s) * self.b.speed
-        deadline = time.monotonic() + 3.0 * self.b.wall(sim_s)
-        while time.monotonic() < deadline and not (math.isfinite(t0) and self.t_boot_s - t0 >= budget_sim_s):
-            if not math.isfinite(t0):
-                t0 = self.t_boot_s
+        running = self.window(sim_s)
+        while running():
             m = self.recv()
             if m is not None:
                 if pred(m):
@@ -81,6 +77,21 @@ class Client:
                     self.pending.append(m)
                     del self.pending[:-2000]
         return None
+
+    def window(self, sim_s: float) -> Callable[[], bool]:
+        """A predicate that holds until ``sim_s`` with ``Backend.wall``'s margin has passed on
+        the autopilot's clock (time_boot_ms, counted from the first one seen), or three times
+        that margin in wall time (a clock that stopped)."""
+        budget_sim_s = self.b.wall(sim_s) * self.b.speed
+        deadline = time.monotonic() + 3.0 * self.b.wall(sim_s)
+        t0 = [self.t_boot_s]
+
+        def running() -> bool:
+            if not math.isfinite(t0[0]):
+                t0[0] = self.t_boot_s
+            return time.monotonic() < deadline and not (math.isfinite(t0[0])
+                                                        and self.t_boot_s - t0[0] >= budget_sim_s)
+        return running
 
     def collect(self, sim_s: float, types: Iterable[str] | None = None) -> list[Any]:
         want = set(types) if types else None

@@ -427,13 +427,9 @@ def _airborne(client: Client) -> None:
 def _stream_until(client: Client, z: float, pred: Any, sim_s: float) -> Any:
     """Stream a position setpoint (LOCAL_NED, z m) at 20 Hz wall until pred(msg); None after
     ``sim_s`` with ``Client.wait``'s margin in the autopilot's clock (wall bound 3x that)."""
-    t0 = client.t_boot_s
-    budget_sim_s = client.b.wall(sim_s) * client.b.speed
-    deadline = time.monotonic() + 3.0 * client.b.wall(sim_s)
+    running = client.window(sim_s)
     last = 0.0
-    while time.monotonic() < deadline and not (math.isfinite(t0) and client.t_boot_s - t0 >= budget_sim_s):
-        if not math.isfinite(t0):
-            t0 = client.t_boot_s
+    while running():
         if time.monotonic() - last > 0.05:
             last = time.monotonic()
             client.mav.set_position_target_local_ned_send(0, 1, 1, M.MAV_FRAME_LOCAL_NED, 0b110111111000,

@@ -65,20 +65,20 @@ def uint(name: str, value: Any, bits: int, exc: type[BambiValueError]) -> int:
     return v
 
 
-def _no_bool_or_str(name: str, value: Any, exc: type[BambiValueError]) -> None:
+def no_bool_or_str(name: str, value: Any, exc: type[BambiValueError]) -> None:
     """numpy turns [2000, True] into [2000, 1] and ["1", 2] into strings: look first."""
     if isinstance(value, (list, tuple)):
         for x in value:
             if isinstance(x, (bool, np.bool_, str, bytes)) or x is None:
                 raise exc(f"{name}: expected real numbers, got {type(x).__name__} {x!r:.40}")
-            _no_bool_or_str(name, x, exc)
+            no_bool_or_str(name, x, exc)
 
 
 def real_array(name: str, value: Any, shape: tuple[int, ...], exc: type[BambiValueError],
                bound: float | None = None, dtype: Any = np.float32) -> np.ndarray:
     """A C-contiguous array of ``dtype`` with that shape, every element finite (and within
     bound, or float32's range); strings, objects and booleans are refused, not parsed."""
-    _no_bool_or_str(name, value, exc)
+    no_bool_or_str(name, value, exc)
     try:
         arr = np.asarray(value)
     except (TypeError, ValueError, OverflowError) as e:
@@ -98,7 +98,7 @@ def real_array(name: str, value: Any, shape: tuple[int, ...], exc: type[BambiVal
 
 def uint64_array(name: str, value: Any, shape: tuple[int, ...], exc: type[BambiValueError]) -> np.ndarray:
     """A C-contiguous uint64 array; elements must be exact integers in [0, 2**64)."""
-    _no_bool_or_str(name, value, exc)
+    no_bool_or_str(name, value, exc)
     try:
         arr = np.asarray(value)
     except (TypeError, ValueError, OverflowError) as e:

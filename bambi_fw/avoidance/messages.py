@@ -14,7 +14,7 @@ import numpy as np
 import numpy.typing as npt
 
 from bambi_fw._native import ffi, lib
-from bambi_fw.avoidance.convert import real, uint
+from bambi_fw.avoidance.convert import no_bool_or_str, real, uint
 from bambi_fw.errors import InvalidMessageError
 
 N_ELEMENTS: int = int(lib.BF_OBSTACLE_MAX_ELEMENTS)
@@ -91,6 +91,8 @@ class ObstacleDistance:
     _record: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        # [150, True, ...] would become [150, 1, ...] in numpy: refused before
+        no_bool_or_str("distances_cm", self.distances_cm, InvalidMessageError)
         try:
             d = np.asarray(self.distances_cm)
         except (TypeError, ValueError, OverflowError) as e:
@@ -151,16 +153,18 @@ class ObstacleDistance:
             raise InvalidMessageError(
                 f"msg: expected OBSTACLE_DISTANCE (#330), got {msg.get_type()}"
             )
+        # the fields as they are: a hand-built message may hold 1.7 or "5", which the
+        # checks of __post_init__ refuse by name (int() / a dtype here would round or parse)
         return cls(
-            distances_cm=np.asarray(msg.distances, dtype=np.int64),
-            increment_deg=int(msg.increment),
-            min_distance_cm=int(msg.min_distance),
-            max_distance_cm=int(msg.max_distance),
-            increment_f_deg=float(msg.increment_f),
-            angle_offset_deg=float(msg.angle_offset),
-            frame=int(msg.frame),
-            time_usec=int(msg.time_usec),
-            sensor_type=int(msg.sensor_type),
+            distances_cm=list(msg.distances),
+            increment_deg=msg.increment,
+            min_distance_cm=msg.min_distance,
+            max_distance_cm=msg.max_distance,
+            increment_f_deg=msg.increment_f,
+            angle_offset_deg=msg.angle_offset,
+            frame=msg.frame,
+            time_usec=msg.time_usec,
+            sensor_type=msg.sensor_type,
         )
 
     def to_mavlink(self) -> Any:

@@ -183,3 +183,39 @@ def test_from_mavlink_refuses_another_message_naming_it() -> None:
     pattern = r"^msg: expected OBSTACLE_DISTANCE \(#330\), got HEARTBEAT$"
     with pytest.raises(InvalidMessageError, match=pattern):
         ObstacleDistance.from_mavlink(hb)
+
+
+def _hand_built(distances: list, increment: object = 5) -> object:
+    """A pymavlink message object built in Python, not decoded: its fields hold whatever
+    the caller put there."""
+    return dialect().MAVLink_obstacle_distance_message(7, 0, distances, increment, 20, 600, 0.0, 0.0, 0)
+
+
+@pytest.mark.parametrize("bad", [1.7, "5", 2 ** 64, -1])
+def test_from_mavlink_refuses_a_hand_built_distance_that_is_no_uint16(bad: object) -> None:
+    # 1.7 must not become 1, "5" must not be parsed, 2**64 must not escape as OverflowError
+    d = [150] * N_ELEMENTS
+    d[3] = bad
+    with pytest.raises(InvalidMessageError, match="distances_cm"):
+        ObstacleDistance.from_mavlink(_hand_built(d))
+
+
+@pytest.mark.parametrize("bad", [1.7, "5", 256])
+def test_from_mavlink_refuses_a_hand_built_increment_that_is_no_uint8(bad: object) -> None:
+    with pytest.raises(InvalidMessageError, match="increment_deg"):
+        ObstacleDistance.from_mavlink(_hand_built([150] * N_ELEMENTS, increment=bad))
+
+
+def test_from_mavlink_keeps_an_exact_integer_float() -> None:
+    # 5.0 holds the integer 5 exactly: accepted, as the field checks document
+    m = ObstacleDistance.from_mavlink(_hand_built([150] * N_ELEMENTS, increment=5.0))
+    assert m.increment_deg == 5 and isinstance(m.increment_deg, (int, float))
+
+
+@pytest.mark.parametrize("bad", [True, None, b"5"])
+def test_a_distance_list_with_a_bool_or_none_is_refused(bad: object) -> None:
+    # numpy would read True as 1 and b"5" as bytes: a list is looked at element by element
+    d: list = [150] * N_ELEMENTS
+    d[10] = bad
+    with pytest.raises(InvalidMessageError, match="distances_cm"):
+        ObstacleDistance(distances_cm=d)

@@ -1,0 +1,100 @@
+"""The planner's cell cost estimate and its lane heading candidates.
+
+``_Cell.cost`` ranks cells and headings before the route is built. It is checked against the
+route actually flown (``_cell_route``, measured here with numpy): with corner turns the cost is
+the mean flown length over the four ways to fly the cell (a turn happens at the high end on one
+way and at the low end on the other), and with arc turns between lanes of equal ends it is the
+flown length itself, each semicircle pi * spacing / 2 long. ``_heading_candidates`` follows the
+``plan_coverage`` docstring: 15-degree steps plus the directions of the region's edges.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from shapely import MultiPolygon, Polygon, box
+from shapely.affinity import rotate
+
+from bambi_fw.coverage.planner import _Cell, _cell_route, _heading_candidates
+
+STEPS = [15.0 * k for k in range(12)]
+
+
+def flown_length(cell: _Cell, way: int, turn: str) -> float:
+    pts, flags = _cell_route(cell, way, turn, 0.05, 0.0)
+    assert len(flags) == len(pts) - 1
+    return float(np.sum(np.hypot(*np.diff(pts, axis=0).T)))
+
+
+LANES_UNEVEN = [(0.0, 0.0, 100.0), (30.0, 10.0, 80.0), (55.0, -5.0, 120.0)]  # (c, lo, hi), spacing 30 then 25
+
+
+@pytest.mark.parametrize("heading", [0.0, 37.0])
+def test_corner_cost_is_the_mean_flown_length_over_the_four_ways(heading: float) -> None:
+    cell = _Cell(heading, box(-10, -10, 130, 60), list(LANES_UNEVEN))
+    lengths = [flown_length(cell, w, "corner") for w in range(4)]
+    assert cell.cost("corner") == pytest.approx(float(np.mean(lengths)), abs=1e-9)
+    # by hand: lanes 100 + 70 + 125, crossings 30 + 25, run-outs (20 + 10) / 2 + (40 + 15) / 2
+    assert cell.cost("corner") == pytest.approx(295.0 + 55.0 + 15.0 + 27.5, abs=1e-9)
+
+
+def test_arc_cost_between_lanes_of_equal_ends_is_the_flown_length() -> None:
+    lanes = [(0.0, 0.0, 100.0), (30.0, 0.0, 100.0), (50.0, 0.0, 100.0), (90.0, 0.0, 100.0)]
+    cell = _Cell(0.0, box(-10, -10, 110, 100), lanes)
+    expected = 400.0 + math.pi * (30.0 + 20.0 + 40.0) / 2.0  # three semicircles of diameter 30, 20, 40
+    assert cell.cost("arc") == pytest.approx(expected, abs=1e-9)
+    for way in range(4):
+        assert flown_length(cell, way, "arc") == pytest.approx(expected, rel=1e-6)
+
+
+def test_single_lane_cost_is_its_length() -> None:
+    cell = _Cell(0.0, box(0, 0, 10, 10), [(5.0, 2.0, 9.5)])
+    assert cell.cost("arc") == 7.5 and cell.cost("corner") == 7.5
+
+
+def test_heading_candidates_of_an_axis_aligned_rectangle_are_the_15_degree_steps() -> None:
+    assert _heading_candidates(box(0, 0, 200, 80)) == STEPS
+
+
+@pytest.mark.parametrize("angle", [20.0, 52.5])
+def test_heading_candidates_add_the_edge_directions_of_a_turned_rectangle(angle: float) -> None:
+    # shapely rotates counter-clockwise in (east, north); headings are clockwise from north.
+    poly = rotate(box(0, 0, 200, 80), -angle, origin=(0, 0))
+    along, across = angle + 90.0, angle  # long side runs east-ish, i.e. heading 90 + angle
+    got = _heading_candidates(poly)
+    assert got == sorted(set(STEPS) | {along % 180.0, across % 180.0})
+
+
+
+def edge_headings(ring: np.ndarray) -> list[float]:
+    d = np.diff(ring, axis=0)
+    return [round(float(math.degrees(math.atan2(e, n))) % 180.0, 3) for e, n in d]
+
+
+def test_heading_candidates_take_only_the_eight_longest_edges() -> None:
+    # Nine vertices on a circle: seven 40-degree edges, one 60-degree and one short 20-degree edge
+    # that runs nearly north-south (so length, not northing alone, must rank it last).
+    ang = np.radians(np.array([0, 40, 80, 120, 160, 200, 240, 280, 340]) + 97.123456)  # odd decimals: rounding shows
+    ring = np.column_stack([300 * np.sin(ang), 300 * np.cos(ang)])
+    poly = Polygon(ring)
+    closed_ring = np.asarray(poly.exterior.coords)
+    headings = edge_headings(closed_ring)
+    lengths = np.hypot(*np.diff(closed_ring, axis=0).T)
+    short = headings[int(np.argmin(lengths))]
+    longest8 = set(headings) - {short}
+    got = _heading_candidates(poly)
+    sides = edge_headings(np.asarray(poly.minimum_rotated_rectangle.exterior.coords))
+    assert got == sorted(set(STEPS) | longest8 | set(sides))
+    assert short not in got  # the ninth, shortest edge adds no candidate
+
+
+def test_heading_candidates_add_the_minimum_rectangle_of_scattered_parts() -> None:
+    # Two axis-aligned squares far apart on a diagonal: the edges give 0/90, the bounding
+    # rectangle of the pair runs along the diagonal.
+    region = MultiPolygon([box(0, 0, 10, 10), box(300, 100, 310, 110)])
+    mrr = region.minimum_rotated_rectangle
+    sides = set(edge_headings(np.asarray(mrr.exterior.coords)))
+    assert len(sides) == 2 and not sides & set(STEPS)  # a direction the steps do not have
+    assert _heading_candidates(region) == sorted(set(STEPS) | sides)

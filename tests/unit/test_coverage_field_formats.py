@@ -118,6 +118,16 @@ def test_non_number_geojson_coordinate_is_refused_naming_the_parcel(kind: str, w
         Field.from_geojson(feature(geom, name="Acker"))
 
 
+@pytest.mark.xfail(strict=True, raises=ValueError,
+                   reason="bug: Field.from_lonlat converts with np.asarray(dtype=float64) before Parcel's "
+                          "check, so a non-number vertex raises numpy's bare ValueError instead of "
+                          "CoverageInputError 'coordinates are not numbers'")
+def test_non_number_vertex_given_to_from_lonlat_is_refused_naming_the_field() -> None:
+    ring = [OUTER[0], [OUTER[1][0], "46.45N"], *OUTER[2:]]
+    with pytest.raises(CoverageInputError, match="coordinates are not numbers"):
+        Field.from_lonlat(ring, name="Acker")
+
+
 def test_named_feature_with_a_polygon_gives_its_name_to_the_parcel() -> None:
     f = Field.from_geojson(fc(feature(poly(OUTER, POND), name="Acker")))
     assert [p.name for p in f.parcels] == ["Acker"]

@@ -137,7 +137,8 @@ class Field:
         cls, lonlat_deg: ArrayLike, name: str = "", holes: Iterable[ArrayLike] = ()
     ) -> "Field":
         """A one-parcel field from (lon, lat[, alt]) vertices and optional holes."""
-        return cls((Parcel(np.asarray(lonlat_deg, dtype=np.float64), tuple(holes), name),), name=name)
+        # Parcel converts and checks the rings (a non-number vertex is refused by name there)
+        return cls((Parcel(lonlat_deg, tuple(holes), name),), name=name)
 
     @classmethod
     def from_geojson(cls, source: str | Path | dict[str, Any]) -> "Field":
@@ -319,16 +320,14 @@ def _collect_geojson(obj: Any, name: str, parcels: list[Parcel], notes: list[str
         rings = obj.get("coordinates") or []
         if not rings:
             raise CoverageInputError(f"GeoJSON {path}: Polygon has no rings")
-        parcels.append(Parcel(np.asarray(rings[0], dtype=np.float64),
-                              tuple(np.asarray(r, dtype=np.float64) for r in rings[1:]),
-                              name or f"parcel {len(parcels) + 1}"))
+        # the rings as read: Parcel converts and checks them, naming the parcel
+        parcels.append(Parcel(rings[0], tuple(rings[1:]), name or f"parcel {len(parcels) + 1}"))
     elif kind == "MultiPolygon":
         for k, rings in enumerate(obj.get("coordinates") or []):
             if not rings:
                 raise CoverageInputError(f"GeoJSON {path}: MultiPolygon part {k} has no rings")
             label = f"{name} {k + 1}" if name else f"parcel {len(parcels) + 1}"
-            parcels.append(Parcel(np.asarray(rings[0], dtype=np.float64),
-                                  tuple(np.asarray(r, dtype=np.float64) for r in rings[1:]), label))
+            parcels.append(Parcel(rings[0], tuple(rings[1:]), label))
     elif kind in ("Point", "MultiPoint", "LineString", "MultiLineString"):
         notes.append(f"{path}: {kind} ignored (not a field boundary)")
     else:

@@ -519,7 +519,8 @@ def _heading_candidates(region: BaseGeometry) -> list[float]:
         xy = np.asarray(mrr.exterior.coords)
         d = xy[1] - xy[0]
         h = math.degrees(math.atan2(d[0], d[1])) % 180.0
-        cands.update({round(h, 3), round((h + 90.0) % 180.0, 3)})
+        # rounding can give 180.0 (h = 179.9996): wrapped like the edge headings
+        cands.update({round(h, 3) % 180.0, round((h + 90.0) % 180.0, 3) % 180.0})
     return sorted(cands)
 
 

@@ -98,3 +98,14 @@ def test_heading_candidates_add_the_minimum_rectangle_of_scattered_parts() -> No
     sides = set(edge_headings(np.asarray(mrr.exterior.coords)))
     assert len(sides) == 2 and not sides & set(STEPS)  # a direction the steps do not have
     assert _heading_candidates(region) == sorted(set(STEPS) | sides)
+
+
+@pytest.mark.parametrize("turn_deg", [1e-4, -1e-4, 90.0 + 1e-4])
+def test_heading_candidates_stay_in_0_to_180_when_rounding_reaches_180(turn_deg: float) -> None:
+    # a rectangle turned by 1e-4 deg has edge and rectangle headings of 179.9999 deg (or
+    # 89.9999 + 90): rounded to 3 decimals that is 180.0, the same lane direction as 0.0
+    region = rotate(box(0.0, 0.0, 200.0, 80.0), turn_deg, origin="centroid")
+    cands = _heading_candidates(region)
+    assert all(0.0 <= h < 180.0 for h in cands), cands
+    assert len(cands) == len(set(cands))
+    assert 180.0 not in cands and 0.0 in cands

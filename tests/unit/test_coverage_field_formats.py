@@ -100,10 +100,6 @@ def test_unnamed_multipolygon_parts_continue_the_parcel_numbering() -> None:
     np.testing.assert_array_equal(lonlat(f.parcels[2]), tri_n)
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError,
-                   reason="bug: GeoJSON rings are converted with np.asarray(dtype=float64) before Parcel's "
-                          "check, so a non-number coordinate raises numpy's bare ValueError instead of "
-                          "CoverageInputError 'coordinates are not numbers' naming the parcel")
 @pytest.mark.parametrize("kind", ["Polygon", "MultiPolygon"])
 @pytest.mark.parametrize("where", ["exterior", "hole"])
 def test_non_number_geojson_coordinate_is_refused_naming_the_parcel(kind: str, where: str) -> None:
@@ -114,17 +110,13 @@ def test_non_number_geojson_coordinate_is_refused_naming_the_parcel(kind: str, w
         hole = [hole[0], [hole[1][0], "46.45N"], *hole[2:]]
     rings = [outer, hole]
     geom = {"type": kind, "coordinates": rings if kind == "Polygon" else [rings]}
-    with pytest.raises(CoverageInputError, match="coordinates are not numbers"):
+    with pytest.raises(CoverageInputError, match=r"Acker.*coordinates are not numbers"):
         Field.from_geojson(feature(geom, name="Acker"))
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError,
-                   reason="bug: Field.from_lonlat converts with np.asarray(dtype=float64) before Parcel's "
-                          "check, so a non-number vertex raises numpy's bare ValueError instead of "
-                          "CoverageInputError 'coordinates are not numbers'")
 def test_non_number_vertex_given_to_from_lonlat_is_refused_naming_the_field() -> None:
     ring = [OUTER[0], [OUTER[1][0], "46.45N"], *OUTER[2:]]
-    with pytest.raises(CoverageInputError, match="coordinates are not numbers"):
+    with pytest.raises(CoverageInputError, match=r"Acker.*coordinates are not numbers"):
         Field.from_lonlat(ring, name="Acker")
 
 

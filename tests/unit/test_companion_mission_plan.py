@@ -291,9 +291,13 @@ def test_trajectory_skips_a_start_on_the_first_lane_point() -> None:
     mc, _link = _traj_mc(McConfig(), _lla(HOME_NED), pos=BODY[0] + np.array([0.02, 0.0, 0.0]))
     mc.tick()
     assert mc.state is McState.COVERAGE_FLIGHT
-    np.testing.assert_allclose(mc.trajectory.pos_ned[0], BODY[0] + [0.02, 0.0, 0.0], atol=1e-6)
+    tr = mc.trajectory
+    np.testing.assert_allclose(tr.pos_ned[0], BODY[0] + [0.02, 0.0, 0.0], atol=1e-6)
     for p in BODY[1:]:
-        assert _min_dist(mc.trajectory, p) < 1e-3
+        assert _min_dist(tr, p) < 1e-3
+    # straight on to the second lane point (north): never the 2 cm back south to the first
+    k1 = int(np.argmin(np.linalg.norm(tr.pos_ned - BODY[1], axis=1)))
+    assert np.all(tr.pos_ned[:k1, 0] >= BODY[0][0] + 0.02 - 1e-9)
 
 
 def test_a_trajectory_that_cannot_be_generated_cancels_with_rtl() -> None:

@@ -92,6 +92,9 @@ class FlightController:
         self.tau_s = 0.0
         self._tries = 0
         self.sent = 0
+        # a flight stopped during a pause must not hand its pause clock to the next one
+        self._paused_now = False
+        self._pause_start = 0.0
         self._go(FcState.PUBLISHING_FIRST_POINTS)
         return True
 

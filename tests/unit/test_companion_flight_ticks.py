@@ -315,3 +315,32 @@ def test_a_long_step_near_the_end_sends_the_last_row_and_reaches_home() -> None:
     # THEN the last row (40 = 10 m) is sent and the flight is home
     assert fc.index == 40 and fc.state is FcState.REACHED_HOME
     assert link.sent_setpoints[-1][1][0] == 10.0
+
+
+def _second_flight_short_of_its_start(fc: FlightController, link: FakeLink) -> FlightController:
+    """Start a flight on ``fc`` 100 s later with the vehicle 1.5 m short of row 0 (between
+    resume_lag and max_lag) and tick it into OFFBOARD."""
+    link.state.t_s += 100.0
+    link.state.mode = pm.LOITER
+    assert fc.start(_traj())
+    link.state.pos_ned = np.array([-1.5, 0.0, -10.0])
+    _step(fc, link)
+    link.state.mode = pm.OFFBOARD
+    _step(fc, link, 2)
+    return fc
+
+
+def test_a_flight_stopped_in_a_pause_leaves_no_pause_to_the_next_flight() -> None:
+    cfg = FcConfig(first_points_s=DT, mode_change_timeout_s=1.0, max_pause_s=2.0)
+    fc, link = _flying(cfg)
+    _step(fc, link, 14)  # the vehicle stays on row 0: lag beyond max_lag, paused
+    assert fc._paused_now
+    fc.stop()  # the mission is aborted mid-pause
+    reused = _second_flight_short_of_its_start(fc, link)
+    # the same start on a fresh controller: the reference
+    fresh_link = FakeLink()
+    fresh_link.state.t_s, fresh_link.state.vel_ned, fresh_link.state.yaw_rad = link.state.t_s - 3 * DT, np.zeros(3), 0.5
+    fresh = _second_flight_short_of_its_start(FlightController(fresh_link, cfg), fresh_link)  # type: ignore[arg-type]
+    assert fresh.state is FcState.FLYING
+    assert reused.state is FcState.FLYING and not reused._paused_now
+    assert reused.index == fresh.index

@@ -613,6 +613,10 @@ class MissionController:
 
             home_ned = LocalTangentPlane(*st.origin).to_ned(st.home[0], st.home[1], st.home[2])[0]
         body = wps[1:-1]
+        if len(body) == 0:
+            # only the two transit points: nothing to scan (and no lane end to return from)
+            self._refused("trajectory failed: no lane points")
+            return
         ret = np.array([home_ned[0], home_ned[1], home_ned[2] - tr.takeoff_alt_m])
         path = np.vstack([st.pos_ned, body, return_leg(body[-1], ret, self.cfg.low_return_leg_m)])
         keep = np.ones(len(path), bool)

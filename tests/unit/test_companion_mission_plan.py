@@ -670,3 +670,14 @@ def test_a_fault_in_the_failsafe_with_a_dead_link_still_ends_in_failsafe_land() 
     mc.fault(RuntimeError("boom"), "test")
     assert mc.state is McState.FAILSAFE_LAND
     assert decode_companion_mode(link.heartbeat_custom_mode)[0] is McState.FAILSAFE_LAND
+
+
+def test_a_path_without_lane_points_cancels_with_rtl_not_a_failsafe() -> None:
+    # only the two transit points: a refusal like any trajectory that cannot be flown
+    mc, link = _traj_mc(McConfig(), _lla(HOME_NED))
+    mc.path = SimpleNamespace(waypoints_ned=np.vstack([FAR, FAR]).tolist())
+    mc.tick()
+    assert mc.state is McState.MISSION_CANCELLING_RTL and mc.faults == 0 and mc.failsafes == 0
+    assert link.modes_requested() == [pm.RTL]
+    assert [t for t in link.texts if t.startswith("BB trajectory failed: ")] == [
+        "BB trajectory failed: no lane points"]

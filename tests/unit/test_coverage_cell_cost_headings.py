@@ -109,3 +109,19 @@ def test_heading_candidates_stay_in_0_to_180_when_rounding_reaches_180(turn_deg:
     assert all(0.0 <= h < 180.0 for h in cands), cands
     assert len(cands) == len(set(cands))
     assert 180.0 not in cands and 0.0 in cands
+
+
+def test_frame_polygons_are_computed_in_float64_whatever_the_input_dtype() -> None:
+    from bambi_fw.coverage.planner import frame_polygons
+
+    # one frame centred at (10, -4) m ENU, long side (4 m) along heading 30 deg (clockwise
+    # from north), width 2 m: corners c +- 2 u +- 1 w with u = (sin, cos), w = (cos, -sin)
+    s, c = math.sin(math.radians(30.0)), math.cos(math.radians(30.0))
+    u, w = np.array([s, c]), np.array([c, -s])
+    ctr = np.array([10.0, -4.0])
+    expected = np.array([ctr + 2 * u + w, ctr + 2 * u - w, ctr - 2 * u - w, ctr - 2 * u + w, ctr + 2 * u + w])
+    for dt in (np.float64, np.float32, np.int64):
+        frames = frame_polygons(np.array([[10, -4]], dtype=dt), np.array([30], dtype=dt), dt(4), dt(2))
+        assert len(frames) == 1
+        # float32 trigonometry would be off by ~1e-7 of the 2 m arm
+        np.testing.assert_allclose(np.asarray(frames[0].exterior.coords), expected, rtol=0, atol=1e-12)

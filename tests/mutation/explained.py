@@ -62,4 +62,219 @@ EXPLAINED: dict[str, str] = {
     "native/src/bf_frame.c:57:const:2166":
         "equivalent: `known` is a flag (bf_frame.h: 0 = not in the dialect); every reader "
         "(frames.py, the fuzz target) tests it against 0",
+    # -- Python (mutmut ids; read from the survivors' diffs) ---------------------------------
+    "bambi_fw.avoidance.convert.x_real_array__mutmut_15":
+        "equivalent: arr has kind i/u/f here, and astype(None) converts to the default dtype "
+        "float64, the same as astype(np.float64).",
+    "bambi_fw.avoidance.convert.x_uint64_array__mutmut_30":
+        "equivalent: arr has kind 'f' here, and astype(None) converts to float64, the same as "
+        "astype(np.float64).",
+    "bambi_fw.avoidance.messages.x__msg_dtype__mutmut_5":
+        "equivalent: numpy builds the same dtype from (base, ()) and from base "
+        "(np.dtype((np.uint64, ())) == np.dtype(np.uint64)), so OBSTACLE_MSG_DTYPE is unchanged"
+        " field by field.",
+    "bambi_fw.avoidance.messages.xǁObstacleDistanceǁ__post_init____mutmut_25":
+        "equivalent: d is already checked to be integers in [0, 65535]; astype(None) gives "
+        "float64, which holds each value exactly, and storing it in the uint16 record field "
+        "gives the same bytes.",
+    "bambi_fw.avoidance.messages.xǁObstacleDistanceǁ__post_init____mutmut_88":
+        "equivalent: copy=True is ndarray.astype's default, so removing the argument changes "
+        "nothing (the private copy is still made; copy=False/None are killed).",
+    "bambi_fw.avoidance.messages.xǁObstacleDistanceǁfrom_record__mutmut_20":
+        "equivalent: for the documented input (an element of an OBSTACLE_MSG_DTYPE array) "
+        "rec['distances_cm'] is already a (72,) uint16 array, so np.array(x, dtype=None) makes "
+        "the same uint16 copy.",
+    "bambi_fw.avoidance.messages.xǁObstacleDistanceǁfrom_record__mutmut_22":
+        "equivalent: same as from_record__mutmut_20. Leaving out dtype on a uint16 subarray "
+        "keeps uint16.",
+    "bambi_fw.avoidance.module.x__vec__mutmut_12":
+        "equivalent: dropping dtype=np.float32 falls back to real_array's default dtype, which "
+        "is np.float32; the call is identical.",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁ_fly__mutmut_17":
+        "equivalent: self._paused_now = None instead of False on resuming; _paused_now is only "
+        "read in `if not self._paused_now` and `self._paused_now and lag > ...`, where None "
+        "acts as False",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁhover__mutmut_2":
+        "equivalent: _hover_here(resume=None) instead of resume=False; _resume_after_hover is "
+        "only used in `if not self._resume_after_hover`, and None is falsy like False",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁlag_m__mutmut_10":
+        "equivalent: np.asarray(vel row, None) instead of float: Trajectory.vel_ned is numeric,"
+        " and norm() and v / speed give float values either way",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁlag_m__mutmut_12":
+        "equivalent: np.asarray(vel row) without dtype: same as mutant 10",
+    "bambi_fw.companion.mission_controller.x_return_leg__mutmut_10":
+        "equivalent: np.asarray(home_ned) without dtype: same as mutant 8",
+    "bambi_fw.companion.mission_controller.x_return_leg__mutmut_3":
+        "equivalent: np.asarray(last_ned, None): last is only used in float arithmetic with "
+        "home (d, dist, the altitude test); same values for any numeric input",
+    "bambi_fw.companion.mission_controller.x_return_leg__mutmut_5":
+        "equivalent: np.asarray(last_ned) without dtype: same as mutant 3",
+    "bambi_fw.companion.mission_controller.x_return_leg__mutmut_8":
+        "equivalent: np.asarray(home_ned, None): same values; only an integer home_ned would "
+        "come back with an int dtype from the home-only branch, and the only caller "
+        "(_trajectory) passes a float array",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ_retransmission__mutmut_5":
+        "equivalent: getattr(msg, 'confirmation', None): without the attribute int(None) raises"
+        " TypeError, which the except returns False for, the same result as int(0) > 0",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ_trajectory__mutmut_10":
+        "equivalent: np.asarray(path.waypoints_ned) without dtype: same as mutant 8",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ_trajectory__mutmut_8":
+        "equivalent: np.asarray(path.waypoints_ned, None): CoveragePath.waypoints_ned is a "
+        "float array (and vstack with pos_ned makes the path float anyway)",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ_send_item__mutmut_35":
+        "equivalent: mission_type omitted from mission_item_int_send; pymavlink's default is "
+        "mission_type=0, the value passed explicitly",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁanswer_step__mutmut_10":
+        "equivalent: max(2, time.monotonic_ns()) instead of max(1, ...); monotonic_ns is the "
+        "time since boot in ns (>> 2), so the max is always monotonic_ns()",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁsend_setpoint__mutmut_4":
+        "equivalent: np.asarray(x, None) instead of np.asarray(x, float): every caller "
+        "(FlightController) passes numeric arrays/tuples; without the dtype the array is int or"
+        " float, nan_to_num and float() of each element give the same values on the wire",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁsend_setpoint__mutmut_6":
+        "equivalent: np.asarray(x) without dtype: same as mutant 4, numeric inputs give the "
+        "same float values after nan_to_num and float()",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁstatustext__mutmut_6":
+        "equivalent: text[:51] instead of text[:50]; STATUSTEXT.text is char[50] and pymavlink "
+        "packs it with '50s', which drops the 51st byte (checked: a 51-byte text decodes as 50)",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁupload_waypoints__mutmut_27":
+        "equivalent: mission_type omitted from mission_count_send; pymavlink's default is "
+        "mission_type=0, the value passed explicitly",
+    "bambi_fw.coverage.field.x__kml_coords__mutmut_27":
+        "equivalent: padding to 4 instead of 3 values gives every tuple the same width (lon, "
+        "lat, alt-or-0, 0); every caller passes the array through Parcel/_clean_ring, which "
+        "keeps columns [:3], and the closed-ring test reads [:, :2]",
+    "bambi_fw.coverage.field.x__kml_coords__mutmut_29":
+        "equivalent: pts is a list of lists of Python floats, so np.asarray infers float64 "
+        "without the dtype",
+    "bambi_fw.coverage.field.x__kml_coords__mutmut_31":
+        "equivalent: pts is a list of lists of Python floats, so np.asarray infers float64 "
+        "without the dtype",
+    "bambi_fw.coverage.field.x__tag__mutmut_4":
+        "equivalent: rsplit without maxsplit still ends with the text after the last '}', which"
+        " is what [-1] takes",
+    "bambi_fw.coverage.field.x__tag__mutmut_5":
+        "equivalent: ElementTree tags are '{namespace-uri}local'; a namespace URI cannot "
+        "contain '}' (RFC 3986 does not allow it unescaped) and a local name cannot either, so "
+        "splitting at the first or the last '}' gives the same local name",
+    "bambi_fw.coverage.field.x__tag__mutmut_6":
+        "equivalent: rsplit('}', 2)[-1] and rsplit('}', 1)[-1] are both the text after the last"
+        " '}'",
+    "bambi_fw.coverage.field.xǁFieldǁfrom_geojson__mutmut_11":
+        "equivalent: the walker's inherited name is only read for truthiness (`label or name`, "
+        "`name or f\"parcel ...\"`, `f\"{name} {k + 1}\" if name`), so None and \"\" give the same "
+        "parcels and names",
+    "bambi_fw.coverage.field.xǁFieldǁfrom_kml__mutmut_18":
+        "equivalent: `found` is only read as `not found`; None and False are both falsy and "
+        "every later assignment sets True",
+    "bambi_fw.coverage.planner.x__clip_lane__mutmut_21":
+        "equivalent: a LineString minus a polygon has no non-empty part of length 0, so `not "
+        "empty or length > 0` keeps the same parts as `not empty and length > 0`",
+    "bambi_fw.coverage.planner.x__clip_lane__mutmut_23":
+        "equivalent: as mutant 21, no non-empty part of the difference has length 0, so `>= 0` "
+        "and `> 0` keep the same parts",
+    "bambi_fw.coverage.planner.x__heading_candidates__mutmut_86":
+        "equivalent: (h - 90) % 180 and (h + 90) % 180 are the same angle in [0, 180) (they "
+        "differ by 180), and both are rounded to 3 decimals",
+    "bambi_fw.coverage.planner.x_frame_polygons__mutmut_11":
+        "equivalent: numpy reads any negative size in reshape as 'the rest' (reshape(-2, 2) == "
+        "reshape(-1, 2))",
+    "bambi_fw.coverage.planner.x_frame_polygons__mutmut_15":
+        "equivalent: headings are a 1-D array or a scalar; reshape(None) keeps either shape and"
+        " column_stack / broadcasting give the same (N, 2) corners",
+    "bambi_fw.coverage.planner.x_frame_polygons__mutmut_21":
+        "equivalent: numpy reads any negative size in reshape as 'the rest' (reshape(-2) == "
+        "reshape(-1))",
+    "bambi_fw.coverage.planner.x_frame_polygons__mutmut_38":
+        "equivalent: length_m is a number; length / 2.0 is exact in any float dtype and the "
+        "half-length is promoted to float64 by the float64 arm vectors",
+    "bambi_fw.coverage.planner.x_frame_polygons__mutmut_40":
+        "equivalent: as mutant 38",
+    "bambi_fw.coverage.planner.x_frame_polygons__mutmut_49":
+        "equivalent: as mutant 38, for the width",
+    "bambi_fw.coverage.planner.x_frame_polygons__mutmut_51":
+        "equivalent: as mutant 38, for the width",
+    "bambi_fw.coverage.planner.x_frame_polygons__mutmut_7":
+        "equivalent: centres are numbers (FloatArray); without the float64 cast integer or "
+        "float32 centres are added to the float64 arm vectors and promoted to float64, exactly "
+        "as the cast would (tests/unit/test_coverage_cell_cost_headings.py checks int and "
+        "float32 centres)",
+    "bambi_fw.coverage.planner.x_frame_polygons__mutmut_9":
+        "equivalent: as mutant 7: the default dtype of numeric centres is promoted to float64 "
+        "by the float64 arm vectors",
+    "bambi_fw.coverage.planner.xǁCoveragePathǁfrom_geojson__mutmut_106":
+        "equivalent: the values go straight to LocalTangentPlane.to_ned/to_enu, whose _as_1d "
+        "converts every column with np.asarray(dtype=float64) (ints, numeric strings and "
+        "None->NaN convert the same), and the shape checks see the same shape, so dropping the "
+        "reader's dtype changes nothing",
+    "bambi_fw.coverage.planner.xǁCoveragePathǁfrom_geojson__mutmut_108":
+        "equivalent: the values go straight to LocalTangentPlane.to_ned/to_enu, whose _as_1d "
+        "converts every column with np.asarray(dtype=float64) (ints, numeric strings and "
+        "None->NaN convert the same), and the shape checks see the same shape, so dropping the "
+        "reader's dtype changes nothing",
+    "bambi_fw.coverage.planner.xǁCoveragePathǁfrom_geojson__mutmut_110":
+        "equivalent: numpy (2.4 here) treats any negative dimension in reshape as the inferred "
+        "one, so reshape(-2, 2) == reshape(-1, 2)",
+    "bambi_fw.coverage.planner.xǁCoveragePathǁfrom_geojson__mutmut_33":
+        "equivalent: the values go straight to LocalTangentPlane.to_ned/to_enu, whose _as_1d "
+        "converts every column with np.asarray(dtype=float64) (ints, numeric strings and "
+        "None->NaN convert the same), and the shape checks see the same shape, so dropping the "
+        "reader's dtype changes nothing",
+    "bambi_fw.coverage.planner.xǁCoveragePathǁfrom_geojson__mutmut_35":
+        "equivalent: the values go straight to LocalTangentPlane.to_ned/to_enu, whose _as_1d "
+        "converts every column with np.asarray(dtype=float64) (ints, numeric strings and "
+        "None->NaN convert the same), and the shape checks see the same shape, so dropping the "
+        "reader's dtype changes nothing",
+    "bambi_fw.mavlink.frames.x__as_buffer__mutmut_14":
+        "equivalent: the `or True` also casts 1-D format-'B' views; memoryview.cast('B') of a "
+        "C-contiguous 1-D 'B' view is a view of the same bytes with the same len, so n, "
+        "from_buffer and the C call are unchanged.",
+    "bambi_fw.mavlink.frames.x__vec3__mutmut_13":
+        "equivalent: without dtype real_array rounds to float32, but _vec3's result only goes "
+        "into bf_frame_cycle_t's float[3] members (vel_ned, thrust_sp_ned), which cffi rounds "
+        "to float32 anyway; float64->float32->float64->float32 equals float64->float32.",
+    "bambi_fw.mavlink.frames.x__vec3__mutmut_7":
+        "equivalent: dtype=None keeps the input's int/uint/float dtype (real_array admits only "
+        "kinds iuf, |x| <= 1000); float() of each element gives the same float64 that "
+        "astype(float64) gives (exact for ints <= 1000 and float16/32/64, same round-to-nearest"
+        " for longdouble), and only these floats leave _vec3.",
+    "bambi_fw.mavlink.frames.xǁFrameParserǁfeed_records__mutmut_14":
+        "equivalent: for n == 0 it only builds an unused zero-length from_buffer cdata (never "
+        "fails on a memoryview); the C call still gets ffi.NULL through its own `if n`.",
+    "bambi_fw.mavlink.frames.xǁFrameParserǁfeed_records__mutmut_17":
+        "equivalent: ffi.from_buffer(view) defaults to 'char[]'; src + pos is then char*, which"
+        " cffi accepts for the const uint8_t * parameter, pointing at the same bytes.",
+    "bambi_fw.mavlink.frames.xǁFrameParserǁfeed_records__mutmut_25":
+        "equivalent: without an avoidance av is NULL and bf_frame_feed_avoid reads cycle only "
+        "in bf_run_steps, which runs only when av != NULL (and the NULL check is `av != 0 && "
+        "cycle == 0`), so passing the cycle changes nothing.",
+    "bambi_fw.mavlink.frames.xǁFrameParserǁfeed_records__mutmut_38":
+        "equivalent: (n + pos) >= (n - pos), so cap is only ever larger (still <= 65536); the "
+        "output is sliced to result.records, so extra capacity is unobservable.",
+    "bambi_fw.mavlink.frames.xǁFrameParserǁfeed_records__mutmut_39":
+        "equivalent: //4 can make cap smaller than the frames in the call; then C stops at a "
+        "frame end (records == cap) and the loop carries on from data + consumed, so the "
+        "concatenated records and parser state are the same, just over more C calls (the "
+        ">65536-frame test passes under it).",
+    "bambi_fw.mavlink.frames.xǁFrameParserǁfeed_records__mutmut_40":
+        "equivalent: +3 only makes cap one larger; the output is sliced to result.records.",
+    "bambi_fw.mavlink.frames.xǁFrameParserǁfeed_records__mutmut_41":
+        "equivalent: the 65537 cap only applies when >= 196605 bytes remain and only means one "
+        "more slot per C call; C has no cap limit (size_t), and the loop and concatenation give"
+        " the same records.",
+    "bambi_fw.mavlink.frames.xǁFrameParserǁfeed_records__mutmut_71":
+        "equivalent: for n == 0, src is ffi.NULL and ffi.NULL + 0 is a NULL void* (checked), so"
+        " C gets NULL data with length 0 as before.",
+    "bambi_fw.mavlink.frames.xǁFrameParserǁfeed_records__mutmut_80":
+        "equivalent: it always uses np.concatenate, and concatenate of one part returns a copy "
+        "with the same FRAME_RECORD_DTYPE and bytes (checked by the dtype and record asserts); "
+        "the only change is that the result owns its memory instead of viewing the local `out`,"
+        " which no API exposes.",
+    "bambi_fw.mavlink.frames.xǁFrameǁfrom_record__mutmut_10":
+        "equivalent: same as mutmut_8, omitting dtype= is dtype=None; the np.void already "
+        "carries OBSTACLE_MSG_DTYPE, so the 0-d copy is identical.",
+    "bambi_fw.mavlink.frames.xǁFrameǁfrom_record__mutmut_8":
+        "equivalent: rec['obstacle'] is a np.void whose dtype is the OBSTACLE_MSG_DTYPE object "
+        "itself (FRAME_RECORD_DTYPE nests it; checked `is`), so np.array(..., dtype=None) "
+        "infers exactly that dtype and copies the same bytes.",
 }

@@ -125,3 +125,38 @@ def test_frame_polygons_are_computed_in_float64_whatever_the_input_dtype() -> No
         assert len(frames) == 1
         # float32 trigonometry would be off by ~1e-7 of the 2 m arm
         np.testing.assert_allclose(np.asarray(frames[0].exterior.coords), expected, rtol=0, atol=1e-12)
+
+
+# ---- _clip_lane: the longest part of a lane outside the no-fly area (lane frame, m) ----------
+
+def test_clip_lane_keeps_the_longest_part_beside_a_no_fly_box() -> None:
+    from bambi_fw.coverage.planner import _clip_lane
+
+    # lane y = 5 from x = 0 to 20; a no-fly box over x in [3, 14]: parts [0, 3] and [14, 20]
+    assert _clip_lane(5.0, 0.0, 20.0, box(3.0, 0.0, 14.0, 10.0)) == (14.0, 20.0)
+    # mirrored: the left part is the longer one
+    assert _clip_lane(5.0, 0.0, 20.0, box(6.0, 0.0, 17.0, 10.0)) == (0.0, 6.0)
+
+
+def test_clip_lane_keeps_a_part_shorter_than_a_metre() -> None:
+    from bambi_fw.coverage.planner import _clip_lane
+
+    # only x in [19.4, 20] is left: 0.6 m of lane is still lane
+    lo, hi = _clip_lane(5.0, 0.0, 20.0, box(-1.0, 0.0, 19.4, 10.0))
+    assert (lo, hi) == pytest.approx((19.4, 20.0), abs=1e-9)
+
+
+def test_clip_lane_of_a_lane_inside_the_no_fly_area_is_none_and_without_one_is_whole() -> None:
+    from bambi_fw.coverage.planner import _clip_lane
+
+    assert _clip_lane(5.0, 2.0, 8.0, box(0.0, 0.0, 10.0, 10.0)) is None
+    assert _clip_lane(5.0, 2.0, 8.0, None) == (2.0, 8.0)
+    assert _clip_lane(5.0, 2.0, 8.0, box(0.0, 20.0, 10.0, 30.0)) == (2.0, 8.0)
+
+
+@pytest.mark.parametrize("x, inside", [(5.0, True), (12.0, False)])
+def test_clip_lane_of_a_single_point_lane(x: float, inside: bool) -> None:
+    from bambi_fw.coverage.planner import _clip_lane
+
+    nofly = box(0.0, 0.0, 10.0, 10.0)
+    assert _clip_lane(5.0, x, x, nofly) == (None if inside else (x, x))

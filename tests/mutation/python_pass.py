@@ -60,10 +60,15 @@ def configure(tree: ScratchTree, files: list[str], tests: list[str]) -> None:
     p.write_text(p.read_text() + cfg)
 
 
-def run(tree: ScratchTree, modules: list[str], jobs: int) -> list[dict[str, Any]]:
-    """Run mutmut on the named report modules; one dict per mutant (module, status, diff)."""
+def run(tree: ScratchTree, modules: list[str], jobs: int,
+        tests: list[str] | None = None) -> list[dict[str, Any]]:
+    """Run mutmut on the named report modules; one dict per mutant (module, status, diff).
+
+    ``tests`` replaces the selection (:data:`PYTHON_TESTS`): with fewer tests a run is
+    faster and its score a lower bound (a mutant only the left-out tests would kill counts
+    as survived)."""
     files = [f for m in modules for f in PYTHON_MODULES[m]]
-    configure(tree, files, PYTHON_TESTS)
+    configure(tree, files, list(tests) if tests else PYTHON_TESTS)
     env = tree.env()
     env.update(RUN_ENV)
     mutmut = str(Path(sys.executable).with_name("mutmut"))

@@ -1,7 +1,8 @@
 """``make mutate``: the C pass and the mutmut pass, each on a copy of the tree; the report.
 
     python -m tests.mutation.run [--c-per-file N|all] [--seed S] [--jobs J] [--no-c]
-        [--no-python] [--modules avoidance,frames,...] [--out build/mutation] [--report-only]
+        [--no-python] [--modules avoidance,frames,...] [--tests PATH ...] [--out build/mutation]
+        [--report-only]
 
 Writes ``OUT/c.{json,md}`` and ``OUT/python.{json,md}`` (every mutant, each survivor's diff)
 and ``OUT/summary.json`` (per module: killed / survived / timeout); prints the summary as JSON.
@@ -19,7 +20,7 @@ from pathlib import Path
 
 from tests.mutation import c_pass, python_pass, report
 from tests.mutation.explained import EXPLAINED
-from tests.mutation.modules import PYTHON_MODULES
+from tests.mutation.modules import PYTHON_MODULES, PYTHON_TESTS
 from tests.mutation.scratch import ScratchTree
 
 
@@ -51,6 +52,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-python", action="store_true", help="skip the mutmut pass")
     ap.add_argument("--modules", type=_modules, default=list(PYTHON_MODULES),
                     help="Python report modules for mutmut (comma-separated)")
+    ap.add_argument("--tests", nargs="+", default=None, metavar="PATH",
+                    help="test files/dirs mutmut selects from instead of the default selection "
+                         "(tests/mutation/modules.py: PYTHON_TESTS); fewer tests run faster and "
+                         "give a lower bound of the score")
     ap.add_argument("--out", type=Path, default=Path("build/mutation"))
     ap.add_argument("--collect-python", type=Path, default=None, metavar="TREE",
                     help="write the Python report from a mutmut run in TREE (e.g. one cut short)")
@@ -59,6 +64,9 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.jobs < 1:
         ap.error("--jobs must be >= 1")
+    missing = [t for t in args.tests or [] if not (Path(t.split("::")[0])).exists()]
+    if missing:
+        ap.error(f"--tests: no such file or directory: {missing}")
     args.out.mkdir(parents=True, exist_ok=True)
     summary: dict[str, object] = {}
     if args.collect_python is not None:
@@ -102,9 +110,9 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_python:
         t0 = time.perf_counter()
         with ScratchTree() as tree:
-            rows = python_pass.run(tree, args.modules, args.jobs)
+            rows = python_pass.run(tree, args.modules, args.jobs, args.tests)
         meta = {"modules": {m: PYTHON_MODULES[m] for m in args.modules}, "mutants": len(rows),
-                "wall_s": round(time.perf_counter() - t0, 1)}
+                "tests": args.tests or PYTHON_TESTS, "wall_s": round(time.perf_counter() - t0, 1)}
         summary["python"] = report.write(args.out, "python", rows, meta, EXPLAINED)
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1))
     print(json.dumps(summary, indent=1))

@@ -270,21 +270,24 @@ def test_extreme_overlap_and_altitude_are_bounded() -> None:
 
 # -- the building blocks against brute force --------------------------------------------------------
 def test_held_karp_order_matches_brute_force() -> None:
+    """order_cells' dynamic programme against every order and every way of flying each cell
+    (5 cells x 4 ways: 120 orders x 1,024 way choices), enumerated with numpy."""
     rng = np.random.default_rng(7)
+    n, n_ways = 5, 4
+    ways_all = np.array(list(itertools.product(range(n_ways), repeat=n)))  # (1024, n)
     for _ in range(5):
-        n = 5
-        entries = rng.uniform(-200, 200, (n, 4, 2))
-        exits = rng.uniform(-200, 200, (n, 4, 2))
+        entries = rng.uniform(-200, 200, (n, n_ways, 2))
+        exits = rng.uniform(-200, 200, (n, n_ways, 2))
         home = np.zeros(2)
         order, ways, cost = order_cells(entries, exits, home, home)
         best = math.inf
         for perm in itertools.permutations(range(n)):
-            for w in itertools.product(range(4), repeat=n):
-                c = float(np.hypot(*(entries[perm[0], w[0]] - home)))
-                for k in range(n - 1):
-                    c += float(np.hypot(*(entries[perm[k + 1], w[k + 1]] - exits[perm[k], w[k]])))
-                c += float(np.hypot(*(exits[perm[-1], w[-1]] - home)))
-                best = min(best, c)
+            p = np.array(perm)
+            ent = entries[p[None, :], ways_all]  # (1024, n, 2): entry of the k-th cell flown
+            ext = exits[p[None, :], ways_all]
+            c = np.hypot(*(ent[:, 0] - home).T) + np.hypot(*(ext[:, -1] - home).T)
+            c += np.hypot(*(ent[:, 1:] - ext[:, :-1]).transpose(2, 0, 1)).sum(axis=1)
+            best = min(best, float(c.min()))
         assert cost == pytest.approx(best, rel=1e-12)
         got = float(np.hypot(*(entries[order[0], ways[0]]))) + float(np.hypot(*(exits[order[-1], ways[-1]])))
         got += sum(float(np.hypot(*(entries[order[k + 1], ways[k + 1]] - exits[order[k], ways[k]]))) for k in range(n - 1))

@@ -18,6 +18,7 @@ import pytest
 
 os.environ.setdefault("MAVLINK20", "1")
 
+from bambi_fw.companion import mission_controller as mcmod  # noqa: E402
 from bambi_fw.companion.mission_controller import McState, companion_mode_starts, decode_companion_mode, \
     run_companion  # noqa: E402
 from bambi_fw.mavlink import px4_modes as pm  # noqa: E402
@@ -157,3 +158,171 @@ def test_without_lockstep_step_requests_are_not_answered(ap: Autopilot) -> None:
     run.stop.set()
     run.join()
     assert not [m for m in got if m.get_type() == "TIMESYNC"]
+
+
+class TickLog:
+    """Wraps MissionController.tick: what the loop saw each time it ticked the controller."""
+
+    def __init__(self, monkeypatch: pytest.MonkeyPatch, on_tick: Any = None) -> None:
+        self.rows: list[tuple[float, int | None, int]] = []  # (t_s, step_request, inbox length)
+        original = mcmod.MissionController.tick
+        log = self
+
+        def tick(mc: Any) -> None:
+            log.rows.append((mc.link.state.t_s, mc.link.step_request, len(mc.link.inbox)))
+            if on_tick is not None:
+                on_tick(mc)
+            original(mc)
+
+        monkeypatch.setattr(mcmod.MissionController, "tick", tick)
+
+
+def _steps(ap: Autopilot, got: list[Any], t_ms: int, n: int, lockstep: bool = False) -> int:
+    """n more autopilot time steps, 40 ms apart; returns the last time_boot_ms sent."""
+    for _ in range(n):
+        t_ms += 20
+        _telemetry(ap, t_ms)
+        if lockstep:
+            ap.send(M.MAVLink_timesync_message(0, t_ms * 1_000_000))
+        got.extend(ap.receive(0.04))
+    return t_ms
+
+
+def test_one_tick_per_autopilot_time_step_and_none_in_between(ap: Autopilot, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Between two time steps the loop polls many times (10 ms each): it must tick the
+    controller once per new autopilot time (time_boot_ms), not once per poll."""
+    ticks = TickLog(monkeypatch)
+    run = Run(ap, max_wall_s=30.0)
+    got = _until_ready(ap, run)
+    n0 = len(ticks.rows)
+    _steps(ap, got, 100_000, 25)
+    time.sleep(0.3)  # no telemetry: no tick
+    run.stop.set()
+    run.join()
+    rows = ticks.rows[n0:]
+    times = [r[0] for r in rows]
+    assert all(r[2] == 0 for r in rows)  # no command arrived: every tick is a time step
+    assert times == sorted(set(times)), "two ticks on the same autopilot time"
+    assert len(rows) >= 10  # 25 steps 40 ms apart, polled every 10 ms: most get their tick
+    assert max(times) == pytest.approx((100_000 + 25 * 20) / 1000.0)
+
+
+def test_a_command_is_answered_without_waiting_for_the_next_time_step(ap: Autopilot) -> None:
+    """The autopilot's time stands still (no telemetry after READY); a 2720 with a param1
+    outside {0, 1} still gets its COMMAND_ACK (DENIED, param 1) within a second."""
+    run = Run(ap, max_wall_s=30.0)
+    got = _until_ready(ap, run)
+    time.sleep(0.3)  # the companion has ticked the last time step it was sent
+    ap.receive(0.1)
+    ap.send(M.MAVLink_command_long_message(1, 240, 2720, 0, 5, 0, 0, 0, 0, 0, 0), src=(255, 190))
+    t_sent = time.monotonic()
+    end = t_sent + 2.0
+    acks: list[Any] = []
+    while time.monotonic() < end and not acks:
+        acks = [m for m in ap.receive(0.05) if m.get_type() == "COMMAND_ACK"]
+    t_ack = time.monotonic()
+    run.stop.set()
+    status = run.join()
+    assert acks and acks[0].command == 2720 and acks[0].result == M.MAV_RESULT_DENIED
+    assert acks[0].result_param2 == 1  # the field at fault: param1
+    assert t_ack - t_sent < 1.0
+    assert status["denied"] == 1
+
+
+def test_lockstep_ticks_once_per_step_request(ap: Autopilot, monkeypatch: pytest.MonkeyPatch) -> None:
+    """In lockstep the controller steps once per step request (a new ts1), whatever else
+    arrives; a request repeated with the same ts1 (the autopilot did not get our answer) is
+    answered again but not stepped twice."""
+    ticks = TickLog(monkeypatch)
+    run = Run(ap, max_wall_s=30.0, lockstep=True)
+    got = _until_ready(ap, run, lockstep=True)
+    time.sleep(0.3)  # the last step of _until_ready is ticked and answered
+    got.extend(ap.receive(0.1))
+    n0 = len(ticks.rows)
+    asked = []
+    answers: dict[int, int] = {}
+    for k in range(6):
+        ts1 = 7_000_000_000 + k
+        asked.append(ts1)
+        for _ in range(2):  # the request, then the same request again
+            ap.send(M.MAVLink_timesync_message(0, ts1))
+            seen = answers.get(ts1, 0)
+            end = time.monotonic() + 2.0
+            while time.monotonic() < end and answers.get(ts1, 0) == seen:
+                for m in ap.receive(0.05):
+                    if m.get_type() == "TIMESYNC":
+                        answers[m.ts1] = answers.get(m.ts1, 0) + 1
+        # telemetry of the same step (no new request): no further tick
+        _telemetry(ap, 200_000 + k)
+        time.sleep(0.05)
+    time.sleep(0.2)
+    n_steps = len(ticks.rows)
+    # a command, then the last request again: the command is stepped in that request
+    ap.send(M.MAVLink_command_long_message(1, 240, 2720, 0, 5, 0, 0, 0, 0, 0, 0), src=(255, 190))
+    time.sleep(0.1)
+    ap.send(M.MAVLink_timesync_message(0, asked[-1]))
+    end = time.monotonic() + 2.0
+    acks: list[Any] = []
+    while time.monotonic() < end and not acks:
+        acks = [m for m in ap.receive(0.05) if m.get_type() == "COMMAND_ACK"]
+    run.stop.set()
+    run.join()
+    steps = [r[1] for r in ticks.rows[n0:n_steps]]
+    assert steps == asked
+    assert acks and acks[0].result == M.MAV_RESULT_DENIED
+    assert [answers.get(a, 0) for a in asked] == [2] * len(asked)
+
+
+def test_a_fault_in_the_link_is_a_fault_and_the_loop_goes_on(ap: Autopilot, monkeypatch: pytest.MonkeyPatch) -> None:
+    """An exception out of VehicleLink.poll (e.g. a reply that cannot be packed) goes to
+    MissionController.fault with where="link" and does not end the loop: the companion
+    still reaches READY and still ends only when asked to."""
+    from bambi_fw.companion import vehicle
+
+    original = vehicle.VehicleLink.poll
+    calls = {"n": 0}
+
+    def poll(link: Any, timeout_s: float = 0.0) -> Any:
+        calls["n"] += 1
+        if calls["n"] == 3:
+            raise OverflowError("cannot pack 2**40 into uint16")
+        return original(link, timeout_s)
+
+    monkeypatch.setattr(vehicle.VehicleLink, "poll", poll)
+    run = Run(ap, max_wall_s=30.0)
+    got = _until_ready(ap, run)
+    assert any(m.get_type() == "STATUSTEXT" and "fault" in m.text for m in got)
+    run.stop.set()
+    status = run.join()
+    assert status["faults"] == 1
+    assert [f[2] for f in status["fault_log"]] == ["link: OverflowError: cannot pack 2**40 into uint16"]
+    assert calls["n"] > 10
+
+
+def test_stop_after_missions_lingers_then_returns(ap: Autopilot, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Once missions_completed reaches stop_after_missions the loop stays FINAL_LINGER_S
+    longer (heartbeating: the ground station learns the end from it) and then returns,
+    long before max_wall_s."""
+    marked: dict[str, float] = {}
+
+    def complete_once_ready(mc: Any) -> None:
+        if mc.state is McState.READY and "t" not in marked:
+            mc.missions_completed = 1  # as the end of a mission would
+            marked["t"] = time.monotonic()
+
+    TickLog(monkeypatch, on_tick=complete_once_ready)
+    run = Run(ap, max_wall_s=30.0, stop=None, stop_after_missions=1)
+    late_heartbeats = 0
+    t_ms = 1000
+    while run.thread.is_alive() and time.monotonic() - run.t0 < 20.0:
+        got = ap.receive(0.05)
+        if "t" in marked and time.monotonic() > marked["t"] + 1.0:
+            late_heartbeats += len(_companion_heartbeats(got))
+        if ap.peer is not None:
+            t_ms += 20
+            _telemetry(ap, t_ms)
+    status = run.join(timeout_s=1.0)
+    assert status["missions_completed"] == 1
+    linger = run.t_end - marked["t"]
+    assert mcmod.FINAL_LINGER_S - 0.05 <= linger < mcmod.FINAL_LINGER_S + 1.5
+    assert late_heartbeats >= 1, "no heartbeat while lingering"

@@ -277,4 +277,63 @@ EXPLAINED: dict[str, str] = {
         "equivalent: rec['obstacle'] is a np.void whose dtype is the OBSTACLE_MSG_DTYPE object "
         "itself (FRAME_RECORD_DTYPE nests it; checked `is`), so np.array(..., dtype=None) "
         "infers exactly that dtype and copies the same bytes.",
+    "bambi_fw.coverage.field.x__read_json__mutmut_2":
+        "killed outside mutmut's reach: test_geojson_file_is_read_as_utf8_whatever_the_locale "
+        "runs the reader in a subprocess under LC_ALL=C (the only way to get a non-UTF-8 locale "
+        "encoding; the trampoline is not active there); applied to the file, the mutant fails "
+        "that test",
+    "bambi_fw.coverage.field.x__read_json__mutmut_4":
+        "killed outside mutmut's reach: as mutmut_2 (open() without encoding reads with the "
+        "locale's), failed by the LC_ALL=C subprocess test when applied to the file",
+    "bambi_fw.coverage.planner.x__lane_layout__mutmut_49":
+        "equivalent: the box's a-margin only has to reach past the polygon's own a-bounds; 2 m "
+        "instead of 1 m gives the same intersection",
+    "bambi_fw.coverage.planner.x__lane_layout__mutmut_52":
+        "equivalent: as mutmut_49, at the other end",
+    "bambi_fw.coverage.planner.x__lane_layout__mutmut_59":
+        "equivalent: no strip is ever empty or of zero area: every centre lies in [c_min, c_max] "
+        "of the cell, whose interior projects onto (c_min, c_max), so each band of half width "
+        "swath/2 > 0 holds interior points",
+    "bambi_fw.coverage.planner.x__lane_layout__mutmut_60":
+        "equivalent: area exactly 0 never occurs (see mutmut_59)",
+    "bambi_fw.coverage.planner.x__lane_layout__mutmut_62":
+        "equivalent: the continue is never taken (see mutmut_59), so break does not change "
+        "anything",
+    "bambi_fw.coverage.planner.x__lane_layout__mutmut_67":
+        "equivalent: at a_lo == a_hi both branches give a_lo = a_hi = (lo + hi) / 2 (lo + half_f "
+        "= hi - half_f is the middle)",
+    "bambi_fw.coverage.planner.x__cells_at__mutmut_8":
+        "equivalent: plan_coverage always passes a geometry (Polygon() when there is no no-fly "
+        "area); an empty one transformed to the lane frame is still empty and _clip_lane leaves "
+        "lanes unchanged for it",
+    "bambi_fw.coverage.planner.x__cells_at__mutmut_13":
+        "equivalent: as mutmut_8 (None is never passed; an empty no-fly geometry clips nothing)",
+    "bambi_fw.coverage.planner.x__cells_at__mutmut_22":
+        "equivalent: shapely's simplify defaults to preserve_topology=True",
+    "bambi_fw.coverage.planner.x__cells_at__mutmut_26":
+        "equivalent: a topology-preserving simplification of a non-empty polygon is never empty, "
+        "so the fallback is never used",
+    "bambi_fw.coverage.planner.x__estimate_work__mutmut_4":
+        "equivalent: the target region is a polygon of positive area (Field validation), whose "
+        "minimum rotated rectangle is always a Polygon; the LineString/Point branch is never "
+        "reached",
+    "bambi_fw.coverage.planner.x__estimate_work__mutmut_6":
+        "equivalent: the degenerate-rectangle branch is never reached (see mutmut_4)",
+    "bambi_fw.coverage.planner.x__estimate_work__mutmut_7":
+        "equivalent: the degenerate-rectangle branch is never reached (see mutmut_4)",
+    "bambi_fw.coverage.planner.x__estimate_work__mutmut_8":
+        "equivalent: the degenerate-rectangle branch is never reached (see mutmut_4)",
+    "bambi_fw.coverage.planner.x__estimate_work__mutmut_14":
+        "equivalent: the rectangle's first four corners give sides s1, s2, s1: the same minimum "
+        "as the first two",
+    "bambi_fw.coverage.planner.x__estimate_work__mutmut_18":
+        "equivalent: sides always has two entries (a Polygon rectangle), so the else is never "
+        "reached",
+    "bambi_fw.coverage.planner.x__estimate_work__mutmut_21":
+        "equivalent: the else is never reached (see mutmut_18)",
+    "bambi_fw.coverage.planner.x__route_len__mutmut_2":
+        "equivalent: for fewer than two points np.diff is empty and its sum 0.0, as the else "
+        "gives",
+    "bambi_fw.coverage.planner.x__route_len__mutmut_15":
+        "equivalent: for one point the sum over no segments is 0.0, as the else gives",
 }

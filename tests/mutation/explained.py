@@ -336,4 +336,9 @@ EXPLAINED: dict[str, str] = {
         "gives",
     "bambi_fw.coverage.planner.x__route_len__mutmut_15":
         "equivalent: for one point the sum over no segments is 0.0, as the else gives",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_1":
+        "equivalent: a semicircle gets ceil(180 / arc_step_deg) segments of equal angle; 180/15 "
+        "and 180/16 both give 12, so a default of 16 draws the same turns",
+    "bambi_fw.coverage.planner.x__check_position__mutmut_11":
+        "equivalent: hint is only read as `hint or '...'`, where None and '' are both false",
 }

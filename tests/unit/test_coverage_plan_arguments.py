@@ -1,0 +1,231 @@
+"""plan_coverage's arguments: every option's range (the error names the option, the
+boundary values are accepted), the defaults the docstring states, the origin forms, and the
+checks on where the field lies (distance from home, span without a home, overlapping
+parcels, no-fly areas covering everything).
+
+Fields are built in (east, north) metres about an origin with the pyproj-based conversion of
+tests/unit/test_coverage_path_geojson.py (the origin 2,000 m above the ellipsoid: a parcel
+converted at the wrong height moves by centimetres, which the checks here see).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+
+from bambi_fw.coverage import Camera, CoverageInputError, Field, PointObstacle, plan_coverage
+from bambi_fw.geo import LocalTangentPlane
+from tests.unit.test_coverage_path_geojson import H0, LAT0, LON0, en_of_ll, enu_ref, ll_of_en
+
+HOME = LocalTangentPlane(LAT0, LON0, H0)
+CAM = Camera(40.0)  #: about 33 m x 27 m footprint
+
+
+def box_en(e0: float, n0: float, e1: float, n1: float) -> list[tuple[float, float]]:
+    return [(e0, n0), (e1, n0), (e1, n1), (e0, n1)]
+
+
+def field_en(*rings: list[tuple[float, float]], name: str = "") -> Field:
+    """One parcel per ring, each given in (east, north) metres about HOME at HOME's height."""
+    if len(rings) == 1:
+        return Field.from_lonlat(ll_of_en(rings[0]), name=name)
+    return Field.from_geojson({"type": "MultiPolygon", "coordinates": [[ll_of_en(r) + ll_of_en(r)[:1]] for r in rings]})
+
+
+FIELD = field_en(box_en(10.0, 10.0, 210.0, 110.0))
+
+
+@pytest.mark.parametrize("kw, name", [
+    ({"heading_mode": "each"}, "heading_mode"),
+    ({"trigger": "always"}, "trigger"),
+    ({"turn": "loop"}, "turn"),
+    ({"arc_step_deg": 0.0}, "arc_step_deg"),
+    ({"arc_step_deg": -5.0}, "arc_step_deg"),
+    ({"arc_step_deg": 90.5}, "arc_step_deg"),
+    ({"arc_step_deg": math.nan}, "arc_step_deg"),
+    ({"arc_step_deg": math.inf}, "arc_step_deg"),
+    ({"lane_heading_deg": math.nan}, "lane_heading_deg"),
+    ({"lane_heading_deg": -math.inf}, "lane_heading_deg"),
+    ({"obstacle_margin_m": -0.1}, "obstacle_margin_m"),
+    ({"obstacle_margin_m": 1000.5}, "obstacle_margin_m"),
+    ({"obstacle_margin_m": math.nan}, "obstacle_margin_m"),
+    ({"turnaround_m": 1000.5}, "turnaround_m"),
+    ({"turnaround_m": -1.0}, "turnaround_m"),
+    ({"turnaround_m": math.inf}, "turnaround_m"),
+    ({"min_coverage": 1.01}, "min_coverage"),
+    ({"min_coverage": -0.01}, "min_coverage"),
+    ({"min_coverage": math.nan}, "min_coverage"),
+])
+def test_an_option_out_of_range_is_refused_by_name(kw: dict[str, Any], name: str) -> None:
+    with pytest.raises(CoverageInputError, match=f"^{name}"):
+        plan_coverage(FIELD, CAM, origin=HOME, **kw)
+
+
+@pytest.mark.parametrize("kw", [
+    {"arc_step_deg": 90.0}, {"arc_step_deg": 0.5}, {"obstacle_margin_m": 0.0}, {"obstacle_margin_m": 1000.0},
+    {"turnaround_m": 1000.0}, {"min_coverage": 0.0}, {"min_coverage": 1.0}, {"heading_mode": "per-cell"},
+    {"trigger": "hover"}, {"lane_heading_deg": -30.0},
+])
+def test_the_ends_of_every_range_are_accepted(kw: dict[str, Any]) -> None:
+    assert plan_coverage(FIELD, CAM, origin=HOME, **kw).n_lanes >= 1
+
+
+def test_defaults_are_the_documented_values() -> None:
+    poles = [PointObstacle(*np.asarray(_ll((110.0, 60.0)))[::-1], radius_m=2.0)]
+    # lanes north-south: seven semicircle turns, each a polyline of arc_step_deg steps
+    implicit = plan_coverage(FIELD, CAM, origin=HOME, obstacles=poles, lane_heading_deg=0.0)
+    explicit = plan_coverage(FIELD, CAM, origin=HOME, obstacles=poles, lane_heading_deg=0.0, arc_step_deg=15.0, obstacle_margin_m=5.0,
+                             turnaround_m=0.0, trigger="distance", heading_mode="global", min_coverage=0.995,
+                             turn="arc", transit=True)
+    np.testing.assert_array_equal(implicit.waypoints_ned, explicit.waypoints_ned)
+    np.testing.assert_array_equal(implicit.captures_en, explicit.captures_en)
+    # and they matter: another arc step or margin gives another path
+    assert implicit.n_lanes >= 6
+    other_step = plan_coverage(FIELD, CAM, origin=HOME, obstacles=poles, lane_heading_deg=0.0, arc_step_deg=20.0)
+    assert len(other_step.waypoints_ned) < len(implicit.waypoints_ned)  # 9 steps a turn, not 12
+    wider = plan_coverage(FIELD, CAM, origin=HOME, obstacles=poles, lane_heading_deg=0.0, obstacle_margin_m=6.0)
+    assert wider.nofly_en.area > implicit.nofly_en.area
+
+
+def _ll(en: tuple[float, float]) -> tuple[float, float]:
+    lon, lat = ll_of_en([en])[0]
+    return lon, lat
+
+
+def test_the_field_is_converted_at_the_origins_height() -> None:
+    path = plan_coverage(FIELD, CAM, origin=HOME)
+    ring = np.asarray(path.parcels_en[0].exterior.coords)
+    assert ring.shape[1] == 2  # (east, north), no third column
+    ll = np.asarray(FIELD.parcels[0].exterior_deg)
+    ref = enu_ref(ll[:, 1], ll[:, 0], H0)[:, :2]
+    assert min(np.min(np.linalg.norm(ring[:, None, :] - ref[None, :, :], axis=2), axis=1)) < 1e-4
+    np.testing.assert_allclose(np.sort(ring[:-1], axis=0), np.sort(ref, axis=0), atol=1e-4)
+
+
+# ---- the origin ------------------------------------------------------------------------------
+def test_origin_forms_give_the_same_frame() -> None:
+    by_ltp = plan_coverage(FIELD, CAM, origin=HOME)
+    by_tuple = plan_coverage(FIELD, CAM, origin=(LAT0, LON0, H0))
+    np.testing.assert_allclose(by_tuple.waypoints_ned, by_ltp.waypoints_ned, atol=1e-9)
+    assert by_tuple.origin.origin == HOME.origin
+    at_zero = plan_coverage(FIELD, CAM, origin=[LAT0, LON0])
+    assert at_zero.origin.origin == (LAT0, LON0, 0.0)
+    assert not [n for n in by_ltp.notes + by_tuple.notes + at_zero.notes if "no origin" in n]
+
+
+def test_without_an_origin_the_centroid_at_height_0_is_used_and_said() -> None:
+    path = plan_coverage(FIELD, CAM)
+    lat, lon = FIELD.centroid_lat_lon_deg
+    assert path.origin.origin == (lat, lon, 0.0)
+    assert [n for n in path.notes if n.startswith(f"no origin/home given: the field centroid {lat:.6f}N {lon:.6f}E")]
+
+
+@pytest.mark.parametrize("origin, word", [((LAT0,), "got 1 numbers"), ((LAT0, LON0, 0.0, 1.0), "got 4 numbers"),
+                                          (("north", LON0), "numbers"), (5.0, "numbers")])
+def test_a_malformed_origin_is_refused(origin: Any, word: str) -> None:
+    with pytest.raises(CoverageInputError, match=f"^origin must be.*{word}"):
+        plan_coverage(FIELD, CAM, origin=origin)
+
+
+# ---- where the field lies --------------------------------------------------------------------
+def test_the_start_distance_limit_is_measured_to_the_nearest_point_of_the_field() -> None:
+    near = field_en(box_en(1999.0, -50.0, 2100.0, 50.0))
+    far = field_en(box_en(2000.6, -50.0, 2100.0, 50.0))
+    north = field_en(box_en(-50.0, 2000.6, 50.0, 2100.0))
+    assert plan_coverage(near, CAM, origin=HOME).n_lanes >= 1
+    for f in (far, north):
+        with pytest.raises(CoverageInputError, match=r"is 2\.0 km from the origin/home .*max_start_distance_m=2000 m"):
+            plan_coverage(f, CAM, origin=HOME)
+    assert plan_coverage(far, CAM, origin=HOME, max_start_distance_m=2001.0).n_lanes >= 1
+    with pytest.raises(CoverageInputError, match=r"is 3\.0 km .*max_start_distance_m=500 m\)\. Give the take-off"):
+        plan_coverage(field_en(box_en(2951.0, 0.0, 3100.0, 80.0)), CAM, origin=HOME, max_start_distance_m=500.0)
+
+
+@pytest.mark.parametrize("toward, dist_m, swapped", [("west", 10.0, True), ("west", 1999.5, True),
+                                                     ("west", 2000.5, False), ("south", 1999.5, True),
+                                                     ("south", 2000.5, False)])
+def test_a_field_with_swapped_coordinates_is_said_to_look_swapped(toward: str, dist_m: float, swapped: bool) -> None:
+    """Read as (lat, lon) the field would lie dist_m west or south of home: within the start
+    limit the error says the columns look swapped, beyond it only where the field is."""
+    en = (box_en(-dist_m - 200.0, 10.0, -dist_m, 110.0) if toward == "west"
+          else box_en(10.0, -dist_m - 100.0, 210.0, -dist_m))
+    ring = [[lat, lon] for lon, lat in ll_of_en(en)]
+    with pytest.raises(CoverageInputError, match="km from the origin/home") as ei:
+        plan_coverage(Field.from_lonlat(ring), CAM, origin=HOME)
+    assert ("look swapped" in str(ei.value)) is swapped
+    assert ("Give the take-off point as origin" in str(ei.value)) is not swapped
+
+
+def test_a_field_spanning_more_than_20_km_is_refused_only_without_a_home() -> None:
+    long_strip = field_en(box_en(0.0, 0.0, 20_100.0, 30.0))
+    with pytest.raises(CoverageInputError, match="spans more than 20 km"):
+        plan_coverage(long_strip, Camera(120.0))
+    tall_strip = field_en(box_en(0.0, 0.0, 30.0, 20_100.0))
+    with pytest.raises(CoverageInputError, match="spans more than 20 km"):
+        plan_coverage(tall_strip, Camera(120.0))
+    # with a home given, the distance to it is the check (the strip starts next to it)
+    assert plan_coverage(long_strip, Camera(120.0), origin=HOME, transit=False).n_lanes >= 1
+    # 0.5 m beyond: the strip's length set in the frame the planner measures it in (the
+    # centroid's tangent plane at height 0, not HOME's at 2,000 m: 6 m shorter there)
+    length = 20_000.5
+    for _ in range(3):
+        strip = field_en(box_en(0.0, 0.0, length, 30.0))
+        lat, lon = strip.centroid_lat_lon_deg
+        x0, _, x1, _ = strip.polygon_en(LocalTangentPlane(lat, lon, 0.0)).bounds
+        length *= 20_000.5 / (x1 - x0)
+    assert x1 - x0 == pytest.approx(20_000.5, abs=0.05)
+    with pytest.raises(CoverageInputError, match="spans more than 20 km"):
+        plan_coverage(strip, Camera(120.0))
+    # 19.9 km without a home: planned
+    assert plan_coverage(field_en(box_en(0.0, 0.0, 19_900.0, 30.0)), Camera(120.0)).n_lanes >= 1
+
+
+def test_overlapping_parcels_are_noted_and_their_union_surveyed() -> None:
+    two = field_en(box_en(0.0, 0.0, 100.0, 100.0), box_en(50.0, 0.0, 150.0, 100.0))
+    path = plan_coverage(two, CAM, origin=HOME)
+    assert "parcels overlap; their union is surveyed" in path.notes
+    assert path.field_en.area == pytest.approx(150.0 * 100.0, rel=1e-5)
+    sliver = field_en(box_en(0.0, 0.0, 100.0, 100.0), box_en(99.995, 0.0, 200.0, 100.0))  # 0.5 m^2 in common
+    assert "parcels overlap; their union is surveyed" in plan_coverage(sliver, CAM, origin=HOME).notes
+    apart = field_en(box_en(0.0, 0.0, 100.0, 100.0), box_en(100.0, 0.0, 200.0, 100.0))  # touching only
+    assert "parcels overlap; their union is surveyed" not in plan_coverage(apart, CAM, origin=HOME).notes
+
+
+def test_unnamed_parcels_are_numbered_from_1() -> None:
+    a = field_en(box_en(0.0, 0.0, 100.0, 100.0)).parcels[0]
+    b = field_en(box_en(300.0, 0.0, 400.0, 100.0), name="Wiese").parcels[0]
+    assert (a.name, b.name) == ("", "Wiese")
+    two = Field(parcels=(a, b), name="")
+    assert list(plan_coverage(two, CAM, origin=HOME).parcel_names) == ["parcel 1", "Wiese"]
+
+
+def test_no_fly_polygons_covering_the_field_leave_nothing_to_survey() -> None:
+    cover = field_en(box_en(0.0, 0.0, 220.0, 120.0))
+    with pytest.raises(CoverageInputError, match="^nothing to survey"):
+        plan_coverage(FIELD, CAM, origin=HOME, exclusions=[cover])
+    # a strip 8 mm wide (0.8 m^2) left is still surveyed
+    most = field_en(box_en(0.0, 0.0, 209.992, 120.0))
+    path = plan_coverage(FIELD, CAM, origin=HOME, exclusions=[most], obstacle_margin_m=0.0)
+    assert path.field_en.area == pytest.approx(0.008 * 100.0, rel=0.05) and path.n_lanes >= 1
+
+
+def test_a_field_exactly_at_the_start_limit_is_accepted() -> None:
+    """The limit is inclusive: max_start_distance_m set to the field's own distance (the
+    same float the planner computes) plans; a hair less refuses."""
+    from shapely import Point
+
+    far = field_en(box_en(1500.0, -50.0, 1700.0, 50.0))
+    d = float(far.polygon_en(HOME).distance(Point(0.0, 0.0)))
+    assert d == pytest.approx(1500.0, abs=1e-3)
+    assert plan_coverage(far, CAM, origin=HOME, max_start_distance_m=d).n_lanes >= 1
+    with pytest.raises(CoverageInputError, match="km from the origin/home"):
+        plan_coverage(far, CAM, origin=HOME, max_start_distance_m=math.nextafter(d, 0.0))
+    # the swapped reading is measured with the same inclusive limit
+    ring = [[lat, lon] for lon, lat in ll_of_en(box_en(-1700.0, 10.0, -1500.0, 110.0))]
+    swapped = Field.from_lonlat(ring)
+    d_sw = float(swapped.swapped().polygon_en(HOME).distance(Point(0.0, 0.0)))
+    with pytest.raises(CoverageInputError, match="look swapped"):
+        plan_coverage(swapped, CAM, origin=HOME, max_start_distance_m=d_sw)

@@ -341,4 +341,17 @@ EXPLAINED: dict[str, str] = {
         "and 180/16 both give 12, so a default of 16 draws the same turns",
     "bambi_fw.coverage.planner.x__check_position__mutmut_11":
         "equivalent: hint is only read as `hint or '...'`, where None and '' are both false",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_133":
+        "equivalent: buffering an empty exclusion gives an empty geometry, and its union with the "
+        "discs is the discs",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_138":
+        "equivalent: union_all([]) is an empty GeometryCollection instead of an empty Polygon; "
+        "every reader of the no-fly area (region, home check, router, GeoJSON, QGC plan) tests "
+        "is_empty or skips non-polygons first",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_142":
+        "equivalent: the difference with an empty geometry is the target itself",
+    "equivalent: contains(None) is False, as contains(origin) is whenever this branch is "
+        "reached without a no-fly area around home; with one around home it raises TypeError, "
+        "killed by test_home_inside_a_pole_margin_is_refused (the exception is not "
+        "CoverageInputError)",
 }

@@ -229,3 +229,106 @@ def test_a_field_exactly_at_the_start_limit_is_accepted() -> None:
     d_sw = float(swapped.swapped().polygon_en(HOME).distance(Point(0.0, 0.0)))
     with pytest.raises(CoverageInputError, match="look swapped"):
         plan_coverage(swapped, CAM, origin=HOME, max_start_distance_m=d_sw)
+
+
+# ---- the work bounds -------------------------------------------------------------------------
+from bambi_fw.coverage import planner  # noqa: E402
+
+
+def _estimate(field: Field, camera: Camera) -> tuple[float, float, float]:
+    """The planner's estimate for this field, from the same target geometry (a fixed input
+    the limits are set against: the estimate itself is checked in test_coverage_lane_layout)."""
+    return planner._estimate_work(field.polygon_en(HOME), camera)
+
+
+@pytest.mark.parametrize("limit", ["MAX_LANES", "MAX_PATH_KM", "MAX_CAPTURES"])
+def test_each_work_limit_alone_refuses_a_plan_beyond_it(limit: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    lanes, length_m, caps = _estimate(FIELD, CAM)
+    at = {"MAX_LANES": lanes, "MAX_PATH_KM": length_m / 1000.0, "MAX_CAPTURES": caps}[limit]
+    monkeypatch.setattr(planner, limit, at)  # exactly at the limit: planned
+    assert plan_coverage(FIELD, CAM, origin=HOME).n_lanes >= 1
+    monkeypatch.setattr(planner, limit, math.nextafter(at, 0.0))
+    with pytest.raises(CoverageInputError, match="beyond the limits") as ei:
+        plan_coverage(FIELD, CAM, origin=HOME)
+    expected = (f"this plan would need ~{lanes:.0f} lanes, ~{length_m / 1000.0:.1f} km of lanes, ~{caps:.0f} "
+                f"captures (swath {CAM.swath_width_m:.3g} m, spacing {CAM.lane_spacing_m:.3g} m, trigger every "
+                f"{CAM.trigger_distance_m:.3g} m)")
+    assert str(ei.value).startswith(expected)
+
+
+def test_the_estimate_in_the_message_gives_lane_kilometres_to_a_tenth() -> None:
+    # 2,951 m of lanes: "3.0 km" (a divisor of 1001 would print 2.9)
+    width = 2951.0 * CAM.lane_spacing_m / 300.0
+    f = field_en(box_en(0.0, 10.0, 300.0, 10.0 + width))
+    lanes, length_m, caps = _estimate(f, CAM)
+    assert length_m == pytest.approx(2951.0, abs=0.05)
+    with pytest.raises(CoverageInputError, match=r", ~3\.0 km of lanes, "):
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setattr(planner, "MAX_CAPTURES", 1)
+            plan_coverage(f, CAM, origin=HOME)
+
+
+@pytest.mark.parametrize("limit, est", [("WARN_LANES", 0), ("WARN_CAPTURES", 2)])
+def test_each_size_warning_alone_is_given_beyond_its_bound(limit: str, est: int,
+                                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    at = _estimate(FIELD, CAM)[est]
+    monkeypatch.setattr(planner, limit, at)
+    assert not [w for w in plan_coverage(FIELD, CAM, origin=HOME).warnings if w.startswith("large plan")]
+    monkeypatch.setattr(planner, limit, math.nextafter(at, 0.0))
+    assert [w for w in plan_coverage(FIELD, CAM, origin=HOME).warnings if w.startswith("large plan: ~")]
+
+
+@pytest.mark.parametrize("overlap, front, warned", [(0.9, 0.2, True), (0.8999, 0.2, False), (0.2, 0.95, True),
+                                                    (0.2, 0.9499, False)])
+def test_extreme_overlaps_alone_give_the_size_warning(overlap: float, front: float, warned: bool) -> None:
+    cam = Camera(40.0, overlap=overlap, front_overlap=front)
+    small = field_en(box_en(10.0, 10.0, 60.0, 40.0))
+    assert bool([w for w in plan_coverage(small, cam, origin=HOME).warnings if w.startswith("large plan")]) is warned
+
+
+# ---- obstacles and the home position -----------------------------------------------------------
+def _pole(e: float, n: float, radius_m: float = 2.0) -> PointObstacle:
+    lon, lat = _ll((e, n))
+    return PointObstacle(lat, lon, radius_m=radius_m)
+
+
+def test_a_pole_is_a_32_sided_disc_of_radius_plus_margin_at_its_position() -> None:
+    path = plan_coverage(FIELD, CAM, origin=HOME, obstacles=[_pole(110.0, 60.0)], obstacle_margin_m=5.0)
+    disc = path.nofly_en
+    ring = np.asarray(disc.exterior.coords)
+    assert len(ring) == 33  # 8 segments a quarter circle, closed
+    np.testing.assert_allclose(np.hypot(ring[:, 0] - 110.0, ring[:, 1] - 60.0), 7.0, atol=1e-3)
+    assert disc.centroid.x == pytest.approx(110.0, abs=1e-3) and disc.centroid.y == pytest.approx(60.0, abs=1e-3)
+
+
+@pytest.mark.parametrize("pole_en", [(-6.5, 0.0), (0.0, -6.5), (4.6, 4.6)])
+def test_home_inside_a_pole_margin_is_refused(pole_en: tuple[float, float]) -> None:
+    # radius 2 m + margin 5 m = 7 m: home (0, 0) lies 6.5 m from the pole, inside
+    with pytest.raises(CoverageInputError, match="^the origin/home lies inside a no-fly area"):
+        plan_coverage(FIELD, CAM, origin=HOME, obstacles=[_pole(*pole_en)])
+    # without transit home is neither left nor reached: no refusal
+    assert plan_coverage(FIELD, CAM, origin=HOME, obstacles=[_pole(*pole_en)], transit=False).n_lanes >= 1
+
+
+def test_home_just_outside_a_pole_margin_is_fine() -> None:
+    assert plan_coverage(FIELD, CAM, origin=HOME, obstacles=[_pole(-7.5, 0.0)]).n_lanes >= 1
+
+
+# ---- boundary simplification -------------------------------------------------------------------
+def _sawtooth_field(amp_m: float) -> Field:
+    """200 x 100 m with a sawtooth of amp_m on its south edge, every 4 m."""
+    xs = np.arange(10.0, 211.0, 4.0)
+    ring = [(float(x), 10.0 + (amp_m if i % 2 else 0.0)) for i, x in enumerate(xs)] + [(210.0, 110.0), (10.0, 110.0)]
+    return field_en(ring)
+
+
+@pytest.mark.parametrize("alt, amp, one_cell", [
+    (40.0, 0.3, True),     # spacing 26.5 m: tolerance min(0.5, 0.53) = 0.5 m
+    (40.0, 0.52, False),   # teeth beyond it are kept (and split the lanes)
+    (20.0, 0.2, True),     # spacing 13.3 m: tolerance 0.02 * 13.3 = 0.27 m
+    (20.0, 0.4, False),
+])
+def test_boundary_detail_below_min_half_metre_or_2_percent_of_the_spacing_is_simplified(
+        alt: float, amp: float, one_cell: bool) -> None:
+    path = plan_coverage(_sawtooth_field(amp), Camera(alt), origin=HOME, lane_heading_deg=90.0)
+    assert (len(path.cells_en) == 1) is one_cell

@@ -350,8 +350,4 @@ EXPLAINED: dict[str, str] = {
         "is_empty or skips non-polygons first",
     "bambi_fw.coverage.planner.x_plan_coverage__mutmut_142":
         "equivalent: the difference with an empty geometry is the target itself",
-    "equivalent: contains(None) is False, as contains(origin) is whenever this branch is "
-        "reached without a no-fly area around home; with one around home it raises TypeError, "
-        "killed by test_home_inside_a_pole_margin_is_refused (the exception is not "
-        "CoverageInputError)",
 }

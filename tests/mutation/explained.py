@@ -350,4 +350,39 @@ EXPLAINED: dict[str, str] = {
         "is_empty or skips non-polygons first",
     "bambi_fw.coverage.planner.x_plan_coverage__mutmut_142":
         "equivalent: the difference with an empty geometry is the target itself",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_206":
+        "equivalent: with no cells the per-cell loop runs zero times and returns the same empty "
+        "list",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_190":
+        "not killed (open): `many` (more than 500 estimated lanes) only thins the heading search "
+        "to bound the planning time; no test plans a field of more than 500 lanes (about 3 km "
+        "wide at a 6 m spacing)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_191":
+        "not killed (open): the 500-lane bound of the thinned heading search (see mutmut_190), at "
+        "exactly 500 estimated lanes",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_192":
+        "not killed (open): the 500-lane bound of the thinned heading search (see mutmut_190), at "
+        "501",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_216":
+        "not killed (open): searches per-cell headings also on fields of more than 500 lanes (see "
+        "mutmut_190)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_230":
+        "not killed (open): simplifying the re-oriented sub-cells by 1 m instead of 0 moves lane "
+        "ends by the sagitta of the no-fly discs' facets (< 1 m); lanes are still clipped against "
+        "the true no-fly area, so no test sees it",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_232":
+        "not killed (open): the per-cell split penalty (2 lane spacings per extra sub-cell) only "
+        "decides between close candidates; no test has a cell whose choice flips with it",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_236":
+        "not killed (open): the per-cell split penalty (see mutmut_232)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_237":
+        "not killed (open): the per-cell split penalty (see mutmut_232)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_238":
+        "not killed (open): the per-cell split penalty (see mutmut_232)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_239":
+        "not killed (open): the per-cell split penalty (see mutmut_232)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_242":
+        "not killed (open): between per-cell headings of equal cost the first candidate wins "
+        "instead of the last; equal costs to the last bit need a symmetric cell whose rotated "
+        "lanes round alike",
 }

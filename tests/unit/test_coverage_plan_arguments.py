@@ -332,3 +332,37 @@ def test_boundary_detail_below_min_half_metre_or_2_percent_of_the_spacing_is_sim
         alt: float, amp: float, one_cell: bool) -> None:
     path = plan_coverage(_sawtooth_field(amp), Camera(alt), origin=HOME, lane_heading_deg=90.0)
     assert (len(path.cells_en) == 1) is one_cell
+
+
+# ---- per-cell headings -------------------------------------------------------------------------
+def test_per_cell_mode_turns_even_a_single_cell_to_its_own_best_heading() -> None:
+    """Given a poor global heading (45 deg on a 200 m x 100 m rectangle), per-cell mode
+    re-plans each cell over its own candidates: the one cell gets lanes along its long side
+    (east-west, 90 deg: 4 lanes of 200 m instead of 11 diagonal ones)."""
+    glob = plan_coverage(FIELD, CAM, origin=HOME, lane_heading_deg=45.0)
+    per = plan_coverage(FIELD, CAM, origin=HOME, lane_heading_deg=45.0, heading_mode="per-cell")
+    assert list(glob.cell_heading_deg) == [45.0]
+    assert len(per.cells_en) == 1 and per.cell_heading_deg[0] == pytest.approx(90.0)
+    assert per.n_lanes == 4 and glob.n_lanes > per.n_lanes
+
+
+def _lane_segments_en(path: Any) -> list[Any]:
+    from shapely import LineString
+
+    wp = np.asarray(path.waypoints_ned)
+    return [LineString([(wp[k, 1], wp[k, 0]), (wp[k + 1, 1], wp[k + 1, 0])])
+            for k in np.flatnonzero(path.segment_is_lane)]
+
+
+R_TREE = 25.0  #: a wide tree crown: lanes beside it must be clipped, not only ended short
+
+
+@pytest.mark.parametrize("mode", ["global", "per-cell"])
+def test_lanes_keep_off_a_pole_in_either_heading_mode(mode: str) -> None:
+    path = plan_coverage(FIELD, CAM, origin=HOME, obstacles=[_pole(110.0, 60.0, radius_m=R_TREE)],
+                         heading_mode=mode)  # type: ignore[arg-type]
+    disc = path.nofly_en
+    assert disc.area == pytest.approx(math.pi * (R_TREE + 5.0) ** 2, rel=0.02)
+    segs = _lane_segments_en(path)
+    assert len(segs) >= 4
+    assert all(s.intersection(disc).length < 1e-6 for s in segs)

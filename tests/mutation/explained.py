@@ -385,4 +385,20 @@ EXPLAINED: dict[str, str] = {
         "not killed (open): between per-cell headings of equal cost the first candidate wins "
         "instead of the last; equal costs to the last bit need a symmetric cell whose rotated "
         "lanes round alike",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_287":
+        "not killed (open): compares headings with the exact cell order up to the default bound "
+        "instead of 6 cells; this bounds the planning time and changes a heading only when the "
+        "heuristic order of 7 or more cells ranks two headings differently, which no test has",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_306":
+        "not killed (open): the thinned heading list on fields of more than 500 lanes (see "
+        "mutmut_190)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_307":
+        "not killed (open): the thinned heading list on fields of more than 500 lanes (see "
+        "mutmut_190)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_308":
+        "not killed (open): the thinned heading list on fields of more than 500 lanes (see "
+        "mutmut_190)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_309":
+        "not killed (open): the thinned heading list on fields of more than 500 lanes (see "
+        "mutmut_190)",
 }

@@ -366,3 +366,50 @@ def test_lanes_keep_off_a_pole_in_either_heading_mode(mode: str) -> None:
     segs = _lane_segments_en(path)
     assert len(segs) >= 4
     assert all(s.intersection(disc).length < 1e-6 for s in segs)
+
+
+# ---- the order of the cells ----------------------------------------------------------------------
+def _first_lane_start_en(path: Any) -> np.ndarray:
+    k = int(np.flatnonzero(path.segment_is_lane)[0])
+    return np.asarray(path.waypoints_ned)[k, [1, 0]]
+
+
+def _last_lane_end_en(path: Any) -> np.ndarray:
+    k = int(np.flatnonzero(path.segment_is_lane)[-1])
+    return np.asarray(path.waypoints_ned)[k + 1, [1, 0]]
+
+
+def test_with_transit_the_flight_starts_at_the_parcel_next_to_home() -> None:
+    """Two parcels 100 m x 100 m, one next to home and one 900 m east, the far one listed
+    first. Home -> near -> far -> home is the shortest flight: the first lane starts in the
+    near parcel at its corner next to home (within a footprint of it), the last one ends in
+    the far parcel."""
+    near = box_en(10.0, 10.0, 110.0, 110.0)
+    far = box_en(1000.0, 10.0, 1100.0, 110.0)
+    path = plan_coverage(field_en(far, near), CAM, origin=HOME, lane_heading_deg=0.0)
+    start, end = _first_lane_start_en(path), _last_lane_end_en(path)
+    assert start[0] < 120.0 and end[0] > 990.0
+    assert np.hypot(*start) < np.hypot(10.0, 10.0) + np.hypot(CAM.swath_width_m, CAM.footprint_length_m)
+    wp = np.asarray(path.waypoints_ned)
+    assert np.all(wp[0, :2] == 0.0) and np.all(wp[-1, :2] == 0.0)
+    # without transit nothing ties the flight to home: no constraint to check but a valid plan
+    assert plan_coverage(field_en(far, near), CAM, origin=HOME, lane_heading_deg=0.0, transit=False).n_lanes >= 4
+
+
+def test_the_return_home_counts_in_the_order() -> None:
+    """Parcels 100 m east, 100 m west and 1 km north of home. The shortest round trip flies
+    east, north, west (or the reverse) and comes home from the near parcel; the shortest
+    one-way trip would end in the far one (east, west, north) and come back 1 km."""
+    east, west, north = box_en(100.0, -30.0, 160.0, 30.0), box_en(-160.0, -30.0, -100.0, 30.0), \
+        box_en(-30.0, 1000.0, 30.0, 1060.0)
+    path = plan_coverage(field_en(north, east, west), CAM, origin=HOME, lane_heading_deg=0.0)
+    start, end = _first_lane_start_en(path), _last_lane_end_en(path)
+    assert np.hypot(*start) < 250.0 and np.hypot(*end) < 250.0
+    assert start[0] * end[0] < 0.0  # out from one side, home from the other
+
+
+@pytest.mark.parametrize("given, heading", [(-30.0, 150.0), (200.0, 20.0), (180.0, 0.0), (359.5, 179.5)])
+def test_a_given_lane_heading_is_taken_modulo_180(given: float, heading: float) -> None:
+    path = plan_coverage(FIELD, CAM, origin=HOME, lane_heading_deg=given)
+    assert list(path.cell_heading_deg) == [pytest.approx(heading)]
+    assert path.lane_heading_deg == pytest.approx(heading)

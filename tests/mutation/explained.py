@@ -401,4 +401,36 @@ EXPLAINED: dict[str, str] = {
     "bambi_fw.coverage.planner.x_plan_coverage__mutmut_309":
         "not killed (open): the thinned heading list on fields of more than 500 lanes (see "
         "mutmut_190)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_310":
+        "not killed (open): the thinned heading list on fields of more than 500 lanes (see "
+        "mutmut_190)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_311":
+        "not killed (open): the thinned heading list on fields of more than 500 lanes (see "
+        "mutmut_190)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_312":
+        "not killed (open): the thinned heading list on fields of more than 500 lanes (see "
+        "mutmut_190)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_313":
+        "not killed (open): the thinned heading list on fields of more than 500 lanes (see "
+        "mutmut_190)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_318":
+        "not killed (open): a candidate heading with no cells at all (every lane clipped away by "
+        "no-fly areas) ends the search instead of being skipped; no test has such a heading",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_319":
+        "not killed (open): the cell count above which headings are ranked by the cells' own cost "
+        "instead of an ordered route (a planning-time bound); "
+        "test_on_a_comb_of_many_cells_the_search_finds_the_shorter_heading checks the result, "
+        "which these bounds do not change there",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_320":
+        "not killed (open): as mutmut_319",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_321":
+        "not killed (open): as mutmut_319",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_323":
+        "not killed (open): the transit allowance of the many-cell ranking (two lane spacings per "
+        "cell) changes no ranking in the tests' fields (see mutmut_319)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_325":
+        "not killed (open): ranks many-cell headings with the corner-turn cost instead of the arc "
+        "one; same ranking on the comb (see mutmut_319)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_326":
+        "not killed (open): the transit allowance of the many-cell ranking (see mutmut_323)",
 }

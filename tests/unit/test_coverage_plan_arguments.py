@@ -412,4 +412,21 @@ def test_the_return_home_counts_in_the_order() -> None:
 def test_a_given_lane_heading_is_taken_modulo_180(given: float, heading: float) -> None:
     path = plan_coverage(FIELD, CAM, origin=HOME, lane_heading_deg=given)
     assert list(path.cell_heading_deg) == [pytest.approx(heading)]
-    assert path.lane_heading_deg == pytest.approx(heading)
+    assert path.lane_heading_deg % 180.0 == pytest.approx(heading)  # the first lane flies either way
+
+
+def test_on_a_comb_of_many_cells_the_search_finds_the_shorter_heading() -> None:
+    """A comb of 16 prongs (20 m wide, 150 m long) on a 30 m base: across the prongs (90 deg)
+    the region falls into 17 cells, more than the exact order handles, and headings are
+    ranked by the cells' own cost plus two lane spacings of transit per cell. The search
+    must end up no longer than either axis-aligned plan."""
+    from shapely import box as sbox, union_all
+
+    comb = union_all([sbox(0.0, 0.0, 620.0, 30.0)] + [sbox(40.0 * k, 0.0, 40.0 * k + 20.0, 180.0) for k in range(16)])
+    f = field_en([tuple(c) for c in list(comb.exterior.coords)[:-1]])
+    auto = plan_coverage(f, CAM, origin=HOME)
+    along = plan_coverage(f, CAM, origin=HOME, lane_heading_deg=0.0)
+    across = plan_coverage(f, CAM, origin=HOME, lane_heading_deg=90.0)
+    assert len(across.cells_en) > 16 and len(along.cells_en) == 1
+    assert auto.stats["path_length_m"] <= min(along.stats["path_length_m"], across.stats["path_length_m"]) + 1e-6
+    assert auto.coverage_share >= 0.995

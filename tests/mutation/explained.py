@@ -433,4 +433,24 @@ EXPLAINED: dict[str, str] = {
         "one; same ranking on the comb (see mutmut_319)",
     "bambi_fw.coverage.planner.x_plan_coverage__mutmut_326":
         "not killed (open): the transit allowance of the many-cell ranking (see mutmut_323)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_327":
+        "not killed (open): the transit allowance of the many-cell ranking (see mutmut_323)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_328":
+        "not killed (open): the transit allowance of the many-cell ranking (see mutmut_323)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_333":
+        "not killed (open): ranks headings with the exact order up to 10 cells instead of 6 (a "
+        "planning-time bound, see mutmut_287)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_334":
+        "not killed (open): ranks headings with the exact order up to 7 cells instead of 6 (see "
+        "mutmut_287)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_339":
+        "not killed (open): a tie-break weight of 1 m per lane instead of 1 mm decides only "
+        "between headings whose routes differ by less than a metre per lane of difference; no "
+        "test field has two such headings",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_343":
+        "equivalent in practice: `<=` differs from `<` only when a total equals the best minus "
+        "1e-6 to the last bit",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_360":
+        "equivalent: TransitRouter treats an empty no-fly geometry as no no-fly area (self.active "
+        "= nofly is not None and not nofly.is_empty)",
 }

@@ -430,3 +430,31 @@ def test_on_a_comb_of_many_cells_the_search_finds_the_shorter_heading() -> None:
     assert len(across.cells_en) > 16 and len(along.cells_en) == 1
     assert auto.stats["path_length_m"] <= min(along.stats["path_length_m"], across.stats["path_length_m"]) + 1e-6
     assert auto.coverage_share >= 0.995
+
+
+def test_when_no_lane_fits_the_error_says_so() -> None:
+    """A tree crown over a 100 m square: at r = 72 m (32-gon, inner radius 71.7 m) it covers
+    the square whose corners are 70.7 m from its centre; at r = 68 m only corner slivers are
+    left, and lanes north-south through them all cross the crown."""
+    f = field_en(box_en(10.0, 10.0, 110.0, 110.0))
+    with pytest.raises(CoverageInputError, match=r"^no lane fits in the field; check the geometry"):
+        plan_coverage(f, CAM, origin=HOME, obstacles=[_pole(60.0, 60.0, radius_m=72.0)], obstacle_margin_m=0.0,
+                      transit=False)
+    with pytest.raises(CoverageInputError, match=r"^no lane fits in the field \(no-fly areas and margins"):
+        plan_coverage(f, CAM, origin=HOME, obstacles=[_pole(60.0, 60.0, radius_m=68.0)], obstacle_margin_m=0.0,
+                      transit=False, lane_heading_deg=0.0)
+    # diagonal lanes reach into the slivers
+    assert plan_coverage(f, CAM, origin=HOME, obstacles=[_pole(60.0, 60.0, radius_m=68.0)], obstacle_margin_m=0.0,
+                         transit=False).n_lanes >= 1
+
+
+def test_of_two_equally_long_headings_the_first_candidate_is_kept() -> None:
+    """A square whose diagonal runs through home: lanes north-south and east-west give
+    mirror-image plans of the same length (to rounding); the search keeps the first (0 deg)
+    unless a later one is shorter by more than a micrometre."""
+    sq = field_en(box_en(20.0, 20.0, 120.0, 120.0))
+    path = plan_coverage(sq, CAM, origin=HOME)
+    h0 = plan_coverage(sq, CAM, origin=HOME, lane_heading_deg=0.0)
+    h90 = plan_coverage(sq, CAM, origin=HOME, lane_heading_deg=90.0)
+    assert h0.stats["path_length_m"] == pytest.approx(h90.stats["path_length_m"], abs=1e-6)
+    assert list(path.cell_heading_deg) == [0.0]

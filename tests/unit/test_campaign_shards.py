@@ -37,11 +37,11 @@ def _campaign(tmp_path: Path, seed: int = 3, n: int = 10) -> Path:
     ([4], [[4, 4]]),
     ([3, 1, 2], [[1, 3]]),
     ([0, 1, 3, 4, 4, 7], [[0, 1], [3, 4], [7, 7]]),
-    ((x for x in (9, 8, 5)), [[5, 5], [8, 9]]),
+    (lambda: (x for x in (9, 8, 5)), [[5, 5], [8, 9]]),  # a generator, made per run
     (["2", 3.0], [[2, 3]]),
 ])
 def test_ranges_are_sorted_inclusive_and_merge_neighbours(indices: Any, expected: list[list[int]]) -> None:
-    assert shards.ranges(indices) == expected
+    assert shards.ranges(indices() if callable(indices) else indices) == expected
 
 
 def test_in_ranges_includes_both_ends() -> None:

@@ -721,6 +721,11 @@ def plan_coverage(
         leg_to(wp[0])
         for p, f in zip(wp[1:], fl):
             if not f:
+                if router.inside(p):
+                    # a turn bulging into a no-fly area (the semicircle between two lanes
+                    # clipped at a tree): the point is left out and the leg to the next point
+                    # outside, at the latest the next lane's start, is routed around
+                    continue
                 for q in router.route(pts[-1], p):
                     flags.append(False)
                     pts.append(q)

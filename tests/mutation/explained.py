@@ -453,4 +453,16 @@ EXPLAINED: dict[str, str] = {
     "bambi_fw.coverage.planner.x_plan_coverage__mutmut_360":
         "equivalent: TransitRouter treats an empty no-fly geometry as no no-fly area (self.active "
         "= nofly is not None and not nofly.is_empty)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_370":
+        "equivalent: the flags become a bool array (np.asarray(flags, dtype=bool)), where None is "
+        "False",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_373":
+        "equivalent: None in the flags is False in the bool array (see mutmut_370)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_377":
+        "equivalent: the points are float64 already (cell routes and router nodes), so asarray "
+        "without a dtype keeps float64",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_379":
+        "equivalent: as mutmut_377",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_413":
+        "equivalent: None in the flags is False in the bool array (see mutmut_370)",
 }

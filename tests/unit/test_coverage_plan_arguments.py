@@ -458,3 +458,26 @@ def test_of_two_equally_long_headings_the_first_candidate_is_kept() -> None:
     h90 = plan_coverage(sq, CAM, origin=HOME, lane_heading_deg=90.0)
     assert h0.stats["path_length_m"] == pytest.approx(h90.stats["path_length_m"], abs=1e-6)
     assert list(path.cell_heading_deg) == [0.0]
+
+
+# ---- transit legs around no-fly areas ------------------------------------------------------------
+def test_transit_legs_go_around_no_fly_areas_and_are_not_lanes() -> None:
+    """A no-fly wall between home and the field (and a tree inside it): every transit leg
+    (home -> first lane, between cells, last lane -> home) keeps out of the no-fly area,
+    and no detour point is flagged as a lane (lanes lie inside the field)."""
+    from shapely import LineString
+
+    wall = field_en(box_en(-60.0, 20.0, 80.0, 22.0))
+    path = plan_coverage(FIELD, CAM, origin=HOME, exclusions=[wall], obstacles=[_pole(110.0, 60.0, radius_m=12.0)],
+                         lane_heading_deg=0.0)
+    wp = np.asarray(path.waypoints_ned)[:, [1, 0]]
+    core = path.nofly_en.buffer(-1e-3)
+    lane = np.asarray(path.segment_is_lane)
+    segs = [LineString([wp[k], wp[k + 1]]) for k in range(len(wp) - 1)]
+    assert not any(s.intersects(core) for s, is_lane in zip(segs, lane) if not is_lane)
+    inside = path.field_en.buffer(1e-6)
+    assert all(inside.covers(s) for s, is_lane in zip(segs, lane) if is_lane)
+    first_lane = int(np.flatnonzero(lane)[0])
+    assert first_lane >= 2  # home, at least one detour point, then the first lane
+    # the straight line from home to the first lane would cross the wall
+    assert LineString([wp[0], wp[first_lane]]).intersects(core)

@@ -465,4 +465,59 @@ EXPLAINED: dict[str, str] = {
         "equivalent: as mutmut_377",
     "bambi_fw.coverage.planner.x_plan_coverage__mutmut_413":
         "equivalent: None in the flags is False in the bool array (see mutmut_370)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_197":
+        "equivalent in practice: the else is taken only when perf_counter() returned the same "
+        "value twice around a campaign that ran (wall == 0)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_77":
+        "equivalent in the results: n_workers=None gives a LocalCluster of one worker per core "
+        "instead of 2; the records do not depend on the number of workers "
+        "(tests/integration/test_campaign.py checks that with Dask)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_95":
+        "equivalent: pure=None is Dask's default, which for a task with random state off is as "
+        "pure=False here: every chunk's arguments differ, so no two tasks are merged",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_100":
+        "equivalent: as mutmut_95 (pure left at Dask's default)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_101":
+        "equivalent: pure=True merges only tasks with equal arguments; every chunk holds other "
+        "keys",
+    "bambi_fw.campaign.driver.x\u01c1_InlineClient\u01c1submit__mutmut_1":
+        "equivalent: the inline client ignores pure",
+    "bambi_fw.campaign.shards.x_write_manifest__mutmut_50":
+        "equivalent through the API: the default only matters for a first manifest with n = 0, "
+        "which run_campaign refuses (n >= 1)",
+    "bambi_fw.campaign.shards.x_sha256__mutmut_11":
+        "equivalent: read(None) reads the whole file in one block; the digest is the same",
+    "bambi_fw.campaign.shards.x_sha256__mutmut_13":
+        "equivalent: another block size, the same digest",
+    "bambi_fw.campaign.shards.x_sha256__mutmut_14":
+        "equivalent: another block size, the same digest",
+    "bambi_fw.campaign.shards.x_save_manifest__mutmut_4":
+        "equivalent: every caller hands a manifest that holds 'shards' (write_manifest sets it, "
+        "write_shard and repair assign it before saving)",
+    "bambi_fw.campaign.shards.x_save_manifest__mutmut_6":
+        "equivalent: as mutmut_4",
+    "bambi_fw.campaign.shards.x_save_manifest__mutmut_14":
+        "equivalent: the manifest's indentation; it is read with json.loads, which ignores it",
+    "bambi_fw.campaign.shards.x_save_manifest__mutmut_16":
+        "equivalent: as mutmut_14",
+    "bambi_fw.campaign.shards.x_save_manifest__mutmut_17":
+        "equivalent: as mutmut_14",
+    "bambi_fw.campaign.shards.x_write_shard__mutmut_7":
+        "equivalent: the campaign directory exists (write_shard reads its manifest first), so the "
+        "shard directory's parent is there",
+    "bambi_fw.campaign.shards.x_write_shard__mutmut_9":
+        "equivalent: as mutmut_7",
+    "bambi_fw.campaign.shards.x_write_shard__mutmut_11":
+        "equivalent: as mutmut_7",
+    "bambi_fw.campaign.shards.x_repair__mutmut_10":
+        "equivalent: flushing of the stderr lines (line-buffered or flushed at exit either way)",
+    "bambi_fw.campaign.shards.x_repair__mutmut_13":
+        "equivalent: as mutmut_10",
+    "bambi_fw.campaign.shards.x_repair__mutmut_14":
+        "equivalent: as mutmut_10",
+    "bambi_fw.campaign.shards.x_repair__mutmut_23":
+        "equivalent: the temporaries were listed by check_shards a moment before; only a "
+        "concurrent writer could remove one in between",
+    "bambi_fw.campaign.shards.x_repair__mutmut_24":
+        "equivalent: as mutmut_23",
 }

@@ -79,6 +79,10 @@ def test_a_manifest_of_another_format_or_version_is_refused(tmp_path: Path) -> N
     (tmp_path / shards.MANIFEST).write_text(json.dumps({**m, "space_version": SPACE_VERSION - 1}))
     with pytest.raises(ValueError, match=f"version {SPACE_VERSION - 1}"):
         shards.write_manifest(tmp_path, 5, 4, ["spec"])
+    m["space_version"] = SPACE_VERSION
+    (tmp_path / shards.MANIFEST).write_text(json.dumps({**m, "format": "parquet-0"}))
+    with pytest.raises(ValueError, match="format 'parquet-0', this version writes 'parquet-1'"):
+        shards.write_manifest(tmp_path, 5, 4, ["spec"])
     del m["format"]
     (tmp_path / shards.MANIFEST).write_text(json.dumps(m))
     with pytest.raises(ValueError, match="format 'csv'"):
@@ -366,3 +370,150 @@ def test_profiles_default_to_every_profile(tmp_path: Path, chunks: FakeChunks) -
     s = driver.run_campaign(tmp_path, 1, scheduler="inline", progress=False)
     assert s.profiles == list(PROFILES) and s.seed == 0
     assert sorted(p for p, _ in chunks.calls[0][1]) == sorted(PROFILES)
+
+
+def test_defaults_chunk_20_shards_of_500_and_a_progress_bar(tmp_path: Path, chunks: FakeChunks,
+                                                            capsys: pytest.CaptureFixture[str]) -> None:
+    import time
+
+    t0 = time.perf_counter()
+    s = driver.run_campaign(tmp_path, 501, seed=4, profiles=("spec",), scheduler="inline")
+    took = time.perf_counter() - t0
+    assert [len(c[1]) for c in chunks.calls] == [20] * 25 + [1]
+    assert [e["rows"] for e in shards.read_manifest(tmp_path)["shards"]] == [500, 1]
+    err = capsys.readouterr().err
+    assert "campaign seed 4: 100%" in err and "501/501" in err and "run/s" in err and "coll_spec=167" in err
+    assert s.collisions == {"spec": 167}  # 0, 3, ..., 498
+    assert s.out == str(tmp_path) and 0.0 < s.wall_s <= took
+    assert s.rate_per_s == pytest.approx(501 / s.wall_s)
+    sess = shards.read_manifest(tmp_path)["sessions"][-1]
+    assert sess["rate_per_s"] == pytest.approx(sess["ran"] / sess["wall_s"]) and sess["wall_s"] > 0.0
+
+
+def test_nothing_left_to_run_reports_no_rate(tmp_path: Path, chunks: FakeChunks) -> None:
+    driver.run_campaign(tmp_path, 2, seed=4, profiles=("spec",), scheduler="inline", progress=False)
+    s = driver.run_campaign(tmp_path, 2, seed=4, profiles=("spec",), scheduler="inline", progress=False)
+    assert s.ran == 0 and s.rate_per_s == 0.0
+    assert shards.read_manifest(tmp_path)["sessions"][-1]["rate_per_s"] is None
+
+
+def test_a_record_at_index_n_is_not_counted(tmp_path: Path, chunks: FakeChunks) -> None:
+    driver.run_campaign(tmp_path, 4, seed=2, profiles=("spec",), scheduler="inline", progress=False)
+    s = driver.run_campaign(tmp_path, 3, seed=2, profiles=("spec",), scheduler="inline", progress=False)
+    assert s.collisions == {"spec": 1}  # index 0; index 3 (a collision) lies outside n = 3
+
+
+def test_an_envelope_campaign_records_its_physics_and_refuses_other_physics(tmp_path: Path,
+                                                                              chunks: FakeChunks) -> None:
+    from bambi_fw.campaign.space import physics_constants
+
+    driver.run_campaign(tmp_path, 3, seed=8, profiles=("spec",), scheduler="inline", progress=False,
+                        space="envelope-physics")
+    m = shards.read_manifest(tmp_path)
+    assert m["physics"] == physics_constants().as_dict() and m["space"] == "envelope-physics" and m["seed"] == 8
+    assert {c[2] for c in chunks.calls} == {"envelope-physics"}
+    # a resume under the same physics goes on
+    assert driver.run_campaign(tmp_path, 4, seed=8, profiles=("spec",), scheduler="inline", progress=False,
+                               space="envelope-physics").ran == 1
+    m["physics"] = {**m["physics"], "a_brake_m_s2": -1.0}
+    (tmp_path / shards.MANIFEST).write_text(json.dumps(m))
+    before = (tmp_path / shards.MANIFEST).read_bytes()
+    with pytest.raises(ValueError, match=r"campaign\.json: the envelope was sampled with .*use another --out"):
+        driver.run_campaign(tmp_path, 5, seed=8, profiles=("spec",), scheduler="inline", progress=False,
+                            space="envelope-physics")
+    assert (tmp_path / shards.MANIFEST).read_bytes() == before
+
+
+def test_a_full_space_campaign_records_no_physics(tmp_path: Path, chunks: FakeChunks) -> None:
+    driver.run_campaign(tmp_path, 2, seed=8, profiles=("spec",), scheduler="inline", progress=False)
+    assert "physics" not in shards.read_manifest(tmp_path)
+
+
+def test_sigterm_stops_the_campaign_like_an_interrupt_and_the_handler_is_restored(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import os
+    import signal
+
+    calls = {"n": 0}
+
+    def chunk_then_term(seed: int, keys: Sequence[tuple[str, int]], space: str = "full") -> list[dict[str, Any]]:
+        calls["n"] += 1
+        if calls["n"] == 3:
+            os.kill(os.getpid(), signal.SIGTERM)  # as a scheduler's kill would
+        return [_rec(p, i) for p, i in keys]
+
+    monkeypatch.setattr(driver, "run_chunk", chunk_then_term)
+    before = signal.getsignal(signal.SIGTERM)
+    s = driver.run_campaign(tmp_path, 10, seed=1, profiles=("spec",), scheduler="inline", chunk=2, shard_size=100,
+                            progress=False)
+    assert s.interrupted and s.ran == 4 and s.total_records == 4  # the two chunks before the signal
+    assert signal.getsignal(signal.SIGTERM) is before
+    assert shards.read_manifest(tmp_path)["sessions"][-1]["interrupted"] is True
+
+
+def test_a_campaign_off_the_main_thread_leaves_signals_alone(tmp_path: Path, chunks: FakeChunks) -> None:
+    import signal
+    import threading
+
+    before = signal.getsignal(signal.SIGTERM)
+    seen: list[Any] = []
+
+    def run() -> None:
+        seen.append(driver.run_campaign(tmp_path, 2, seed=1, profiles=("spec",), scheduler="inline", progress=False))
+
+    t = threading.Thread(target=run)
+    t.start()
+    t.join(30.0)
+    assert seen and seen[0].ran == 2 and signal.getsignal(signal.SIGTERM) is before
+
+
+def test_a_manifest_with_only_the_campaign_keys_is_read_as_empty(tmp_path: Path) -> None:
+    """A manifest written without the optional lists (an interrupted first write, a
+    hand-made one): no shards, nothing damaged, and the next shard is number 0."""
+    (tmp_path / shards.MANIFEST).write_text(json.dumps({"seed": 1, "space": "full", "space_version": SPACE_VERSION,
+                                                        "format": shards.FORMAT, "n": 3, "profiles": ["spec"]}))
+    assert shards.check_shards(tmp_path).ok and shards.read_records(tmp_path) == []
+    assert shards.done_keys(tmp_path) == set() and shards.damaged_record(tmp_path, "spec", 0) is None
+    assert shards.repair(tmp_path, log=lambda line: None).ok
+    assert shards.write_shard(tmp_path, [_rec("spec", 0)]).name == "shard-000000.parquet"
+    m = shards.read_manifest(tmp_path)
+    m.pop("damaged", None)
+    (tmp_path / shards.MANIFEST).write_text(json.dumps(m))
+    assert shards.write_shard(tmp_path, [_rec("spec", 1)]).name == "shard-000001.parquet"
+    (shards.shard_dir(tmp_path) / "shard-000001.parquet").unlink()
+    log: list[str] = []
+    assert shards.repair(tmp_path, log=log.append).ok and len(log) == 1
+    assert [e["file"] for e in shards.read_manifest(tmp_path)["damaged"]] == ["shard-000001.parquet"]
+    assert shards.damaged_record(tmp_path, "px4cp", 1) is None  # a profile the shard does not hold
+
+
+def test_a_manifest_without_a_space_is_a_full_space_campaign(tmp_path: Path) -> None:
+    shards.write_manifest(tmp_path, 5, 4, ["spec"])
+    m = json.loads((tmp_path / shards.MANIFEST).read_text())
+    del m["space"]
+    (tmp_path / shards.MANIFEST).write_text(json.dumps(m))
+    assert shards.write_manifest(tmp_path, 5, 4, ["spec"])["space"] == "full"
+    with pytest.raises(ValueError, match="space 'full'"):
+        shards.write_manifest(tmp_path, 5, 4, ["spec"], space="envelope")
+
+
+def test_n_is_kept_from_the_manifest_when_a_resume_asks_for_fewer(tmp_path: Path) -> None:
+    shards.write_manifest(tmp_path, 5, 1, ["spec"])
+    assert shards.read_manifest(tmp_path)["n"] == 1
+    assert shards.write_manifest(tmp_path, 5, 0, ["spec"])["n"] == 1
+
+
+def test_two_damaged_shards_on_disk_are_both_moved_aside(tmp_path: Path) -> None:
+    out, (a, b, c) = _three_shards(tmp_path)
+    b.write_bytes(b"x")
+    c.write_bytes(b"y")
+    assert shards.repair(out, log=lambda line: None).ok
+    assert sorted(p.name for p in shards.quarantine_dir(out).iterdir()) == [b.name, c.name]
+
+
+def test_the_damaged_shard_warning_points_at_the_caller(tmp_path: Path) -> None:
+    out, (a, _, _) = _three_shards(tmp_path)
+    a.unlink()
+    with pytest.warns(shards.DamagedShardWarning) as rec:
+        shards.read_records(out)
+    assert rec[0].filename == __file__

@@ -520,4 +520,54 @@ EXPLAINED: dict[str, str] = {
         "concurrent writer could remove one in between",
     "bambi_fw.campaign.shards.x_repair__mutmut_24":
         "equivalent: as mutmut_23",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_422":
+        "not killed (open): the warning for a lane that still passes through a no-fly margin "
+        "after clipping; _clip_lane keeps lanes out of it, so no test produces one",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_426":
+        "equivalent: cell-route points are float64 already",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_428":
+        "equivalent: as mutmut_426",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_436":
+        "equivalent: the flags are Python bools, so asarray without a dtype is a bool array",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_438":
+        "equivalent: as mutmut_436",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_456":
+        "equivalent in practice: two points exactly 1e-6 m apart",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_494":
+        "not killed (open): adds a second end capture when a lane is a multiple of the trigger "
+        "distance to within 1e-6 of its length; waypoints are kept to the millimetre, so no test "
+        "field has such a lane",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_497":
+        "equivalent in practice: the end gap equal to 1e-6 x length to the last bit",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_504":
+        "equivalent in practice: max(2, L) differs from max(1, L) only for lanes shorter than 2 "
+        "m, where the end test compares a gap of at least 1e-6 m either way",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_527":
+        "equivalent: every plan has at least one capture (a lane of zero length still gets its "
+        "point), so caps is never empty",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_529":
+        "equivalent: the branch for no captures is never taken (see mutmut_527)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_530":
+        "equivalent: the branch for no captures is never taken (see mutmut_527)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_531":
+        "equivalent: the branch for no captures is never taken (see mutmut_527)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_534":
+        "equivalent: the headings are Python floats, asarray gives float64 either way",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_536":
+        "equivalent: as mutmut_534",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_548":
+        "equivalent: frames is never empty (see mutmut_527)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_556":
+        "equivalent: the difference with an empty exclusion geometry is the parcel itself",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_567":
+        "equivalent in practice: a parcel whose surveyable part is of positive area but at most 1 "
+        "m^2",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_591":
+        "equivalent: a path always has at least two points",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_602":
+        "equivalent: a path always has at least two points",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_604":
+        "equivalent: the else branch is never taken (see mutmut_591)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_605":
+        "equivalent: the else branch is never taken (see mutmut_591)",
 }

@@ -481,3 +481,80 @@ def test_transit_legs_go_around_no_fly_areas_and_are_not_lanes() -> None:
     assert first_lane >= 2  # home, at least one detour point, then the first lane
     # the straight line from home to the first lane would cross the wall
     assert LineString([wp[0], wp[first_lane]]).intersects(core)
+
+
+# ---- what the path reports ---------------------------------------------------------------------
+def test_captures_every_trigger_distance_from_each_lane_start_and_at_its_end() -> None:
+    path = plan_coverage(FIELD, CAM, origin=HOME, lane_heading_deg=90.0)
+    wp = np.asarray(path.waypoints_ned)[:, [1, 0]]
+    d = CAM.trigger_distance_m
+    expected, headings = [], []
+    for k in np.flatnonzero(path.segment_is_lane):
+        a, b = wp[k], wp[k + 1]
+        length = float(np.hypot(*(b - a)))
+        s = list(np.arange(0.0, length, d))
+        if length - s[-1] > 1e-6 * length:
+            s.append(length)
+        expected.extend(a + (b - a) * (si / length) for si in s)
+        headings.extend([math.degrees(math.atan2(*(b - a)))] * len(s))
+    np.testing.assert_allclose(path.captures_en, np.asarray(expected), atol=1e-9)
+    np.testing.assert_allclose(path.capture_heading_deg, headings, atol=1e-9)
+    assert path.stats["n_captures"] == len(expected)
+    assert {round(h % 180.0, 6) for h in headings} == {90.0}
+
+
+def test_the_path_statistics_follow_from_its_waypoints() -> None:
+    path = plan_coverage(FIELD, CAM, origin=HOME, obstacles=[_pole(110.0, 60.0, radius_m=8.0)])
+    wp = np.asarray(path.waypoints_ned)[:, [1, 0]]
+    seg = np.hypot(*np.diff(wp, axis=0).T)
+    lane = np.asarray(path.segment_is_lane)
+    k0, k1 = int(np.flatnonzero(lane)[0]), int(np.flatnonzero(lane)[-1])
+    st = path.stats
+    assert st["path_length_m"] == pytest.approx(seg.sum())
+    assert st["lane_length_m"] == pytest.approx(seg[lane].sum())
+    assert st["transit_length_m"] == pytest.approx(seg.sum() - seg[lane].sum())
+    assert st["survey_length_m"] == pytest.approx(seg[k0:k1 + 1].sum())
+    assert st["transit_share"] == pytest.approx(st["transit_length_m"] / st["path_length_m"])
+    assert st["area_m2"] == pytest.approx(path.field_en.area)
+    assert st["area_swath_bound_m"] == pytest.approx(path.field_en.area / CAM.lane_spacing_m)
+
+
+def test_a_fine_arc_step_keeps_every_short_arc_segment() -> None:
+    # 1-degree steps on a turn of diameter 26.5 m: 180 segments of 0.23 m each
+    path = plan_coverage(FIELD, CAM, origin=HOME, lane_heading_deg=90.0, arc_step_deg=1.0, transit=False)
+    lane = np.asarray(path.segment_is_lane)
+    first_turn = np.flatnonzero(lane)[:2]
+    assert first_turn[1] - first_turn[0] - 1 == 180
+    wp = np.asarray(path.waypoints_ned)[:, [1, 0]]
+    turn = np.hypot(*np.diff(wp[first_turn[0] + 1:first_turn[1] + 1], axis=0).T)
+    np.testing.assert_allclose(turn, CAM.lane_spacing_m * math.sin(math.radians(0.5)), rtol=1e-6)
+
+
+def test_coverage_per_parcel_counts_only_what_may_be_flown() -> None:
+    """Per parcel the share is of the parcel minus the no-fly polygons: a parcel half under
+    a no-fly polygon is still fully covered, and one entirely under it counts as covered
+    (1.0, nothing to survey there) without a warning."""
+    a = box_en(0.0, 0.0, 200.0, 100.0)
+    b = box_en(400.0, 0.0, 500.0, 100.0)
+    c = box_en(700.0, 0.0, 800.0, 100.0)
+    excl = [field_en(box_en(0.0, 0.0, 100.0, 100.0)), field_en(box_en(690.0, -10.0, 810.0, 110.0))]
+    path = plan_coverage(field_en(a, b, c), CAM, origin=HOME, exclusions=excl, obstacle_margin_m=0.0,
+                         lane_heading_deg=0.0)
+    shares = list(path.coverage_per_parcel)
+    assert shares[0] == pytest.approx(1.0, abs=1e-6) and shares[1] == pytest.approx(1.0, abs=1e-6)
+    assert shares[2] == 1.0
+    assert not [w for w in path.warnings if "planned coverage" in w]
+
+
+def test_a_parcel_below_min_coverage_is_warned_with_its_share() -> None:
+    """The warning is given below min_coverage, not at it. The limit is set from the share
+    the planner reports (a footprint union rounds to just below 1 here, 1 - 3e-12)."""
+    path = plan_coverage(FIELD, CAM, origin=HOME)
+    share = float(path.coverage_per_parcel[0])
+    assert 0.99 < share < 1.0
+    at = plan_coverage(FIELD, CAM, origin=HOME, min_coverage=share)
+    assert not [w for w in at.warnings if "planned coverage" in w]
+    above = math.nextafter(share, 2.0)
+    below = plan_coverage(FIELD, CAM, origin=HOME, min_coverage=above)
+    assert [w for w in below.warnings if "planned coverage" in w] == [
+        f"parcel 1: planned coverage {100 * share:.2f} % is below {100 * above:.1f} %"]

@@ -558,3 +558,13 @@ def test_a_parcel_below_min_coverage_is_warned_with_its_share() -> None:
     below = plan_coverage(FIELD, CAM, origin=HOME, min_coverage=above)
     assert [w for w in below.warnings if "planned coverage" in w] == [
         f"parcel 1: planned coverage {100 * share:.2f} % is below {100 * above:.1f} %"]
+
+
+def test_a_single_lane_without_transit_is_a_two_point_path() -> None:
+    strip = field_en(box_en(10.0, 10.0, 210.0, 30.0))  # 20 m wide: one lane along it
+    path = plan_coverage(strip, CAM, origin=HOME, lane_heading_deg=90.0, transit=False)
+    assert len(path.waypoints_ned) == 2 and list(path.segment_is_lane) == [True]
+    length = float(np.hypot(*np.diff(np.asarray(path.waypoints_ned)[:, :2], axis=0)[0]))
+    assert length == pytest.approx(200.0 - CAM.footprint_length_m, abs=1e-2)
+    assert path.stats["path_length_m"] == pytest.approx(length) == pytest.approx(path.stats["lane_length_m"])
+    assert path.stats["survey_length_m"] == pytest.approx(length) and path.stats["transit_length_m"] == 0.0

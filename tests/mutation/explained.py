@@ -563,11 +563,27 @@ EXPLAINED: dict[str, str] = {
         "equivalent in practice: a parcel whose surveyable part is of positive area but at most 1 "
         "m^2",
     "bambi_fw.coverage.planner.x_plan_coverage__mutmut_591":
-        "equivalent: a path always has at least two points",
+        "equivalent: for a single-point path (a fragment flown without transit) np.diff is empty, "
+        "the same as np.zeros(0)",
     "bambi_fw.coverage.planner.x_plan_coverage__mutmut_602":
-        "equivalent: a path always has at least two points",
-    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_604":
-        "equivalent: the else branch is never taken (see mutmut_591)",
+        "equivalent: as mutmut_591",
     "bambi_fw.coverage.planner.x_plan_coverage__mutmut_605":
-        "equivalent: the else branch is never taken (see mutmut_591)",
+        "equivalent: a single-point path gets one length of 0.0 instead of none; every sum over "
+        "it is still 0",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_619":
+        "equivalent: without lanes the path has no segments, and an empty slice of an empty array "
+        "sums to 0 whatever its bounds",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_620":
+        "equivalent: as mutmut_619",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_655":
+        "equivalent in practice: a path longer than 0 and at most 1 m (a fragment of under a "
+        "metre with its one short leg)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_660":
+        "equivalent: the bound (area / spacing) is always > 0, the target having positive area",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_662":
+        "equivalent: as mutmut_660",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_664":
+        "equivalent: the else branch is never taken (see mutmut_660)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_669":
+        "equivalent in practice: as mutmut_655",
 }

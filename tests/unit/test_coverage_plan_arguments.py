@@ -568,3 +568,47 @@ def test_a_single_lane_without_transit_is_a_two_point_path() -> None:
     assert length == pytest.approx(200.0 - CAM.footprint_length_m, abs=1e-2)
     assert path.stats["path_length_m"] == pytest.approx(length) == pytest.approx(path.stats["lane_length_m"])
     assert path.stats["survey_length_m"] == pytest.approx(length) and path.stats["transit_length_m"] == 0.0
+
+
+def test_a_fragment_without_transit_is_a_single_capture_point() -> None:
+    """Half a metre square: one capture at its middle, no segment at all, and every length
+    and share in the statistics 0 (not NaN, not a division by zero)."""
+    path = plan_coverage(field_en(box_en(10.0, 10.0, 10.5, 10.5)), CAM, origin=HOME, transit=False)
+    np.testing.assert_allclose(np.asarray(path.waypoints_ned)[:, :2], [[10.25, 10.25]], atol=1e-3)
+    assert len(path.segment_is_lane) == 0 and path.n_lanes == 1
+    np.testing.assert_allclose(path.captures_en, [[10.25, 10.25]], atol=1e-3)
+    st = path.stats
+    for key in ("path_length_m", "survey_length_m", "lane_length_m", "transit_length_m", "transit_share",
+                "survey_to_bound_ratio", "lane_over_gap_m", "lane_over_gap_share", "uncovered_m2"):
+        assert st[key] == 0.0, key
+    assert st["n_captures"] == 1.0 and st["area_swath_bound_m"] == pytest.approx(0.25 / CAM.lane_spacing_m, rel=1e-6)
+
+
+def test_lane_length_over_gaps_and_the_uncovered_area_follow_from_the_geometry() -> None:
+    """Lanes along a comb's prongs (0 deg) cross the gaps between them over the base; the
+    length outside the field, measured here with shapely, is what the statistics report."""
+    from shapely import LineString, box as sbox, union_all
+
+    comb = union_all([sbox(0.0, 0.0, 620.0, 30.0)] + [sbox(40.0 * k, 0.0, 40.0 * k + 20.0, 180.0) for k in range(16)])
+    f = field_en([tuple(c) for c in list(comb.exterior.coords)[:-1]])
+    path = plan_coverage(f, CAM, origin=HOME, lane_heading_deg=0.0)
+    wp = np.asarray(path.waypoints_ned)[:, [1, 0]]
+    lanes = [LineString([wp[k], wp[k + 1]]) for k in np.flatnonzero(path.segment_is_lane)]
+    outside = union_all(lanes).difference(path.field_en.buffer(1e-6)).length
+    st = path.stats
+    assert outside > 100.0
+    assert st["lane_over_gap_m"] == pytest.approx(outside, rel=1e-6)
+    assert st["lane_over_gap_share"] == pytest.approx(outside / st["path_length_m"], rel=1e-6)
+    assert st["survey_to_bound_ratio"] == pytest.approx(st["survey_length_m"] / st["area_swath_bound_m"])
+    assert st["uncovered_m2"] == pytest.approx(path.field_en.area * (1.0 - path.coverage_share), abs=1e-3)
+
+
+@pytest.mark.parametrize("west", [False, True])
+def test_the_first_lane_heading_is_its_direction_of_travel(west: bool) -> None:
+    box_ = box_en(-210.0, 10.0, -10.0, 110.0) if west else box_en(10.0, 10.0, 210.0, 110.0)
+    path = plan_coverage(field_en(box_), CAM, origin=HOME, lane_heading_deg=90.0)
+    k = int(np.flatnonzero(path.segment_is_lane)[0])
+    wp = np.asarray(path.waypoints_ned)
+    d_n, d_e = wp[k + 1, 0] - wp[k, 0], wp[k + 1, 1] - wp[k, 1]
+    assert path.lane_heading_deg == pytest.approx(math.degrees(math.atan2(d_e, d_n)) % 360.0)
+    assert path.lane_heading_deg == pytest.approx(270.0 if west else 90.0)

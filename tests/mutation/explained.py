@@ -586,4 +586,6 @@ EXPLAINED: dict[str, str] = {
         "equivalent: the else branch is never taken (see mutmut_660)",
     "bambi_fw.coverage.planner.x_plan_coverage__mutmut_669":
         "equivalent in practice: as mutmut_655",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_736":
+        "equivalent: terrain_m=None is the dataclass default",
 }

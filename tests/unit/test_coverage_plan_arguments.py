@@ -612,3 +612,41 @@ def test_the_first_lane_heading_is_its_direction_of_travel(west: bool) -> None:
     d_n, d_e = wp[k + 1, 0] - wp[k, 0], wp[k + 1, 1] - wp[k, 1]
     assert path.lane_heading_deg == pytest.approx(math.degrees(math.atan2(d_e, d_n)) % 360.0)
     assert path.lane_heading_deg == pytest.approx(270.0 if west else 90.0)
+
+
+# ---- boundary rings and the returned path's own fields ----------------------------------------
+@pytest.mark.parametrize("ring, word", [
+    ([11.49, 46.45, 11.50, 46.46], r"must be a list of \(lon, lat\[, alt\]\) points, got shape \(4,\)"),
+    ([[11.49], [11.50], [11.51]], r"must be a list of \(lon, lat\[, alt\]\) points, got shape \(3, 1\)"),
+    ([[11.49, 46.45], [11.50, math.nan], [11.50, 46.46]], "contains NaN or inf coordinates"),
+    ([[11.49, 46.45], [11.50, 46.45], [math.inf, 46.46]], "contains NaN or inf coordinates"),
+])
+def test_a_malformed_boundary_ring_names_the_problem(ring: Any, word: str) -> None:
+    with pytest.raises(CoverageInputError, match=f"^field boundary {word}"):
+        Field.from_lonlat(ring)
+
+
+def test_a_ring_with_more_than_three_columns_keeps_lon_lat_alt() -> None:
+    ring = [[11.49, 46.45, 500.0, 7.0], [11.50, 46.45, 501.0, 7.0], [11.50, 46.46, 502.0, 7.0]]
+    p = Field.from_lonlat(ring).parcels[0]
+    np.testing.assert_array_equal(p.exterior_deg, np.asarray(ring)[:, :3])
+
+
+def test_a_field_without_parcels_is_refused() -> None:
+    with pytest.raises(CoverageInputError, match="^the field has no polygon; give at least one"):
+        Field(parcels=())
+
+
+@pytest.mark.parametrize("turn", ["arc", "corner"])
+def test_the_path_records_its_turns_cells_and_flat_terrain(turn: str) -> None:
+    path = plan_coverage(FIELD, CAM, origin=HOME, turn=turn)  # type: ignore[arg-type]
+    assert path.turn == turn
+    if turn == "arc":
+        assert path.turn_radius_m == pytest.approx(CAM.lane_spacing_m / 2.0)
+    else:
+        assert math.isnan(path.turn_radius_m)
+    assert path.terrain_m is None or np.all(np.asarray(path.terrain_m) == 0.0)
+    from shapely import union_all
+
+    assert len(path.cells_en) == len(path.cell_heading_deg) >= 1
+    assert union_all(list(path.cells_en)).area == pytest.approx(path.field_en.area, rel=1e-6)

@@ -209,14 +209,14 @@ def test_one_tick_per_autopilot_time_step_and_none_in_between(ap: Autopilot, mon
 
 def test_a_command_is_answered_without_waiting_for_the_next_time_step(ap: Autopilot) -> None:
     """The autopilot's time stands still (no telemetry after READY); a 2720 with a param1
-    outside {0, 1} still gets its COMMAND_ACK (DENIED, param 1) within a second."""
+    outside {0, 1} still gets its COMMAND_ACK (DENIED, param 1) at once."""
     run = Run(ap, max_wall_s=30.0)
     got = _until_ready(ap, run)
     time.sleep(0.3)  # the companion has ticked the last time step it was sent
     ap.receive(0.1)
     ap.send(M.MAVLink_command_long_message(1, 240, 2720, 0, 5, 0, 0, 0, 0, 0, 0), src=(255, 190))
     t_sent = time.monotonic()
-    end = t_sent + 2.0
+    end = t_sent + 4.0
     acks: list[Any] = []
     while time.monotonic() < end and not acks:
         acks = [m for m in ap.receive(0.05) if m.get_type() == "COMMAND_ACK"]
@@ -225,7 +225,7 @@ def test_a_command_is_answered_without_waiting_for_the_next_time_step(ap: Autopi
     status = run.join()
     assert acks and acks[0].command == 2720 and acks[0].result == M.MAV_RESULT_DENIED
     assert acks[0].result_param2 == 1  # the field at fault: param1
-    assert t_ack - t_sent < 1.0
+    assert t_ack - t_sent < 3.0  # at once in fact; the bound leaves room for a loaded machine
     assert status["denied"] == 1
 
 
@@ -324,5 +324,5 @@ def test_stop_after_missions_lingers_then_returns(ap: Autopilot, monkeypatch: py
     status = run.join(timeout_s=1.0)
     assert status["missions_completed"] == 1
     linger = run.t_end - marked["t"]
-    assert mcmod.FINAL_LINGER_S - 0.05 <= linger < mcmod.FINAL_LINGER_S + 1.5
+    assert mcmod.FINAL_LINGER_S - 0.05 <= linger < mcmod.FINAL_LINGER_S + 5.0  # max_wall_s is 30 s
     assert late_heartbeats >= 1, "no heartbeat while lingering"

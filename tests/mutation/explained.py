@@ -588,4 +588,17 @@ EXPLAINED: dict[str, str] = {
         "equivalent in practice: as mutmut_655",
     "bambi_fw.coverage.planner.x_plan_coverage__mutmut_736":
         "equivalent: terrain_m=None is the dataclass default",
+    "bambi_fw.coverage.field.x__clean_ring__mutmut_44":
+        "equivalent: for a single vertex np.diff is empty and nothing is dropped either way",
+    "bambi_fw.coverage.field.x__clean_ring__mutmut_45":
+        "equivalent: a ring of two vertices is refused as degenerate whether or not a repeat is "
+        "dropped",
+    "bambi_fw.coverage.field.x\u01c1Parcel\u01c1__post_init____mutmut_23":
+        "equivalent: the check polygon is used only for is_valid and area, which shapely computes "
+        "in the plane (a z coordinate is ignored)",
+    "bambi_fw.coverage.field.x\u01c1Parcel\u01c1__post_init____mutmut_24":
+        "equivalent: as mutmut_23, for the holes",
+    "bambi_fw.coverage.field.x\u01c1Parcel\u01c1__post_init____mutmut_28":
+        "equivalent: a valid polygon of three or more distinct vertices has positive area (a "
+        "zero-area ring is invalid and refused just before)",
 }

@@ -650,3 +650,33 @@ def test_the_path_records_its_turns_cells_and_flat_terrain(turn: str) -> None:
 
     assert len(path.cells_en) == len(path.cell_heading_deg) >= 1
     assert union_all(list(path.cells_en)).area == pytest.approx(path.field_en.area, rel=1e-6)
+
+
+def test_a_vertex_repeated_with_another_altitude_is_one_vertex() -> None:
+    ring = [[11.49, 46.45, 500.0], [11.50, 46.45, 500.0], [11.50, 46.45, 507.0], [11.50, 46.46, 500.0]]
+    p = Field.from_lonlat(ring).parcels[0]
+    np.testing.assert_array_equal(p.exterior_deg[:, :2], [[11.49, 46.45], [11.50, 46.45], [11.50, 46.46]])
+
+
+@pytest.mark.parametrize("lon, lat, ok", [(180.0, 46.0, True), (-180.0, 46.0, True), (180.5, 46.0, False),
+                                          (-180.5, 46.0, False), (11.5, 90.0, True), (11.5, 90.5, False),
+                                          (11.5, -90.5, False), (100.0, 46.0, True)])
+def test_coordinates_must_lie_on_the_globe(lon: float, lat: float, ok: bool) -> None:
+    """One vertex at (lon, lat), the others 0.01 deg away (toward the inside of the ranges)."""
+    dlon = -0.01 if lon > 0 else 0.01
+    dlat = -0.01 if lat > 0 else 0.01
+    ring = [[lon, lat], [lon + dlon, lat], [lon + dlon, lat + dlat]]
+    if ok:
+        assert len(Field.from_lonlat(ring).parcels[0].exterior_deg) == 3
+    else:
+        with pytest.raises(CoverageInputError, match="has latitude outside"):
+            Field.from_lonlat(ring)
+
+
+def test_errors_name_the_unnamed_boundary_and_its_holes_from_1() -> None:
+    outer = ll_of_en(box_en(0.0, 0.0, 100.0, 100.0))
+    good = ll_of_en(box_en(10.0, 10.0, 20.0, 20.0))
+    with pytest.raises(CoverageInputError, match=r"^field boundary hole 2 contains NaN"):
+        Field.from_lonlat(outer, holes=[good, [[11.49, math.nan], [11.5, 46.4], [11.5, 46.5]]])
+    with pytest.raises(CoverageInputError, match=r"^parcel 'Acker' hole 1 contains NaN"):
+        Field.from_lonlat(outer, name="Acker", holes=[[[11.49, math.nan], [11.5, 46.4], [11.5, 46.5]]])

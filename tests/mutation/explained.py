@@ -601,4 +601,11 @@ EXPLAINED: dict[str, str] = {
     "bambi_fw.coverage.field.x\u01c1Parcel\u01c1__post_init____mutmut_28":
         "equivalent: a valid polygon of three or more distinct vertices has positive area (a "
         "zero-area ring is invalid and refused just before)",
+    "bambi_fw.coverage.planner.x__cell_route__mutmut_33":
+        "equivalent: the run-in is the route's first point, which carries no flag (add records a "
+        "flag only for the segment that ends at a point)",
+    "bambi_fw.coverage.planner.x__cell_route__mutmut_38":
+        "equivalent: as mutmut_33",
+    "bambi_fw.coverage.field.x\u01c1Parcel\u01c1__post_init____mutmut_30":
+        "equivalent: the message of a branch that cannot be reached (see mutmut_28)",
 }

@@ -160,3 +160,50 @@ def test_clip_lane_of_a_single_point_lane(x: float, inside: bool) -> None:
 
     nofly = box(0.0, 0.0, 10.0, 10.0)
     assert _clip_lane(5.0, x, x, nofly) == (None if inside else (x, x))
+
+
+# ---- _cell_route, by hand ----------------------------------------------------------------------
+#: two lanes (c, lo, hi), the second shorter, for corner turns with a 5 m run-out
+TWO = [(0.0, 0.0, 100.0), (30.0, 10.0, 80.0)]
+#: (a, c) waypoints and lane flags of each way (bit 0: last lane first, bit 1: first lane in -a),
+#: derived by hand from the docstring: run-in before the first lane, run-out 5 m past each
+#: lane end, the corner at the farther of the two ends, run-out after the last lane
+CORNER_WAYS = {
+    0: ([(-5, 0), (0, 0), (100, 0), (105, 0), (105, 30), (80, 30), (10, 30), (5, 30)],
+        [False, True, False, False, False, True, False]),
+    1: ([(5, 30), (10, 30), (80, 30), (105, 30), (105, 0), (100, 0), (0, 0), (-5, 0)],
+        [False, True, False, False, False, True, False]),
+    2: ([(105, 0), (100, 0), (0, 0), (-5, 0), (-5, 30), (10, 30), (80, 30), (85, 30)],
+        [False, True, False, False, False, True, False]),
+    3: ([(85, 30), (80, 30), (10, 30), (-5, 30), (-5, 0), (0, 0), (100, 0), (105, 0)],
+        [False, True, False, False, False, True, False]),
+}
+
+
+@pytest.mark.parametrize("way", [0, 1, 2, 3])
+def test_cell_route_with_corner_turns_and_run_outs_by_hand(way: int) -> None:
+    # heading 90: lanes run east (a = east) and c grows to the south (north = -c)
+    cell = _Cell(90.0, box(-10, -40, 120, 10), list(TWO))
+    pts, flags = _cell_route(cell, way, "corner", 15.0, 5.0)
+    ac, expected_flags = CORNER_WAYS[way]
+    np.testing.assert_allclose(pts, [(a, -c) for a, c in ac], atol=1e-12)
+    assert flags == expected_flags
+
+
+def test_cell_route_arc_bulges_beyond_the_lane_ends() -> None:
+    # equal lanes, a semicircle in two 90-degree steps: its middle 15 m beyond the lane ends
+    cell = _Cell(90.0, box(-10, -40, 120, 10), [(0.0, 0.0, 100.0), (30.0, 0.0, 100.0)])
+    # (the turn ends on the next lane's start, which the lane then repeats: the planner drops
+    # repeated points when it joins the cells)
+    pts, flags = _cell_route(cell, 0, "arc", 90.0, 0.0)
+    np.testing.assert_allclose(pts, [(0, 0), (100, 0), (115, -15), (100, -30), (100, -30), (0, -30)], atol=1e-9)
+    assert flags == [True, False, False, False, True]
+    pts2, _ = _cell_route(cell, 2, "arc", 90.0, 0.0)  # first lane westward: the bulge is west
+    np.testing.assert_allclose(pts2, [(100, 0), (0, 0), (-15, -15), (0, -30), (0, -30), (100, -30)], atol=1e-9)
+
+
+def test_cell_route_without_run_out_has_no_extra_points() -> None:
+    cell = _Cell(90.0, box(-10, -40, 120, 10), list(TWO))
+    pts, flags = _cell_route(cell, 0, "corner", 15.0, 0.0)
+    np.testing.assert_allclose(pts, [(0, 0), (100, 0), (100, -30), (80, -30), (10, -30)], atol=1e-12)
+    assert flags == [True, False, False, True]

@@ -608,4 +608,7 @@ EXPLAINED: dict[str, str] = {
         "equivalent: as mutmut_33",
     "bambi_fw.coverage.field.x\u01c1Parcel\u01c1__post_init____mutmut_30":
         "equivalent: the message of a branch that cannot be reached (see mutmut_28)",
+    "bambi_fw.coverage.planner.x__cell_route__mutmut_109":
+        "equivalent: perp . out = 0 only if the two lanes had the same c; lanes of a cell never "
+        "do",
 }

@@ -207,3 +207,22 @@ def test_cell_route_without_run_out_has_no_extra_points() -> None:
     pts, flags = _cell_route(cell, 0, "corner", 15.0, 0.0)
     np.testing.assert_allclose(pts, [(0, 0), (100, 0), (100, -30), (80, -30), (10, -30)], atol=1e-12)
     assert flags == [True, False, False, True]
+
+
+def test_cell_route_arc_with_run_out_on_lanes_of_unequal_ends() -> None:
+    # run-out 5 m: the semicircle joins (105, 0) and (85, 30); its middle lies r = |(10, -15)|
+    # from the chord's middle (95, 15), perpendicular to the chord and beyond the lane ends
+    cell = _Cell(90.0, box(-10, -40, 120, 10), list(TWO))
+    pts, flags = _cell_route(cell, 0, "arc", 90.0, 5.0)
+    ac = [(-5, 0), (0, 0), (100, 0), (105, 0), (110, 25), (85, 30), (80, 30), (10, 30), (5, 30)]
+    np.testing.assert_allclose(pts, [(a, -c) for a, c in ac], atol=1e-9)
+    assert flags == [False, True, False, False, False, False, True, False]
+
+
+def test_cell_route_arc_on_a_steep_chord_bulges_away_from_the_lanes() -> None:
+    # lane ends at a = 60 and 100, lanes 10 m apart: the chord (60, 0) -> (100, 10) is steep;
+    # the semicircle's middle lies perpendicular to it on the side beyond the first lane's end
+    # (the +a side): mid (80, 5) + (5, -20) = (85, -15), not (75, 25) back over the lanes
+    cell = _Cell(90.0, box(-10, -40, 120, 10), [(0.0, 0.0, 60.0), (10.0, 0.0, 100.0)])
+    pts, _ = _cell_route(cell, 0, "arc", 90.0, 0.0)
+    np.testing.assert_allclose(pts[2], (85.0, 15.0), atol=1e-9)  # (a, c) = (85, -15) -> EN (85, 15)

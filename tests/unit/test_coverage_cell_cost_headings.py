@@ -226,3 +226,10 @@ def test_cell_route_arc_on_a_steep_chord_bulges_away_from_the_lanes() -> None:
     cell = _Cell(90.0, box(-10, -40, 120, 10), [(0.0, 0.0, 60.0), (10.0, 0.0, 100.0)])
     pts, _ = _cell_route(cell, 0, "arc", 90.0, 0.0)
     np.testing.assert_allclose(pts[2], (85.0, 15.0), atol=1e-9)  # (a, c) = (85, -15) -> EN (85, 15)
+
+
+def test_cell_route_short_run_out_still_runs_out_past_the_last_lane() -> None:
+    cell = _Cell(90.0, box(-10, -40, 120, 10), list(TWO))
+    pts, _ = _cell_route(cell, 0, "corner", 15.0, 0.5)
+    np.testing.assert_allclose(pts[0], (-0.5, 0.0), atol=1e-12)
+    np.testing.assert_allclose(pts[-1], (9.5, -30.0), atol=1e-12)

@@ -134,3 +134,43 @@ def test_quirk_yaw_faces_east_when_stopped_and_correct_yaw_holds() -> None:
 def test_bad_input_names_the_field(args: tuple, name: str) -> None:
     with pytest.raises(TrajectoryInputError, match=name):
         generate_thesis(*args)
+
+
+# ---- yaw_from_velocity, by hand ------------------------------------------------------------------
+def test_yaw_holds_the_last_heading_while_stopped_and_takes_the_first_before_moving() -> None:
+    # NED: north, east, down. Still, then east, then still, then south-west, then still.
+    vel = np.array([[0, 0, 0], [0, 0, 0], [0, 2, 0], [0, 0, 0], [-1, -1, 0], [0, 0, 1.0]], dtype=float)
+    yaw, rate = yaw_from_velocity(vel, np.zeros_like(vel))
+    e, sw = math.pi / 2, -3 * math.pi / 4
+    np.testing.assert_allclose(yaw, [e, e, e, e, sw, sw])  # a vertical velocity is "stopped"
+    np.testing.assert_array_equal(rate, 0.0)
+
+
+def test_yaw_is_zero_for_a_trajectory_that_never_moves_horizontally() -> None:
+    vel = np.array([[0, 0, -1.0], [0, 0, 0], [0, 0, 1.0]])
+    yaw, rate = yaw_from_velocity(vel, np.ones_like(vel))
+    np.testing.assert_array_equal(yaw, 0.0)
+    np.testing.assert_array_equal(rate, 0.0)
+
+
+@pytest.mark.parametrize("omega", [0.5, -0.25])
+def test_yaw_rate_on_a_circle_is_its_angular_rate(omega: float) -> None:
+    # v = r w (-sin wt, cos wt), a = -r w^2 (cos wt, sin wt): heading wt + 90 deg, rate w
+    r, t = 20.0, np.linspace(0.0, 3.0, 7)
+    vel = np.column_stack([-r * omega * np.sin(omega * t), r * omega * np.cos(omega * t), np.zeros_like(t)])
+    acc = np.column_stack([-r * omega ** 2 * np.cos(omega * t), -r * omega ** 2 * np.sin(omega * t), np.zeros_like(t)])
+    yaw, rate = yaw_from_velocity(vel, acc)
+    expected = np.arctan2(vel[:, 1], vel[:, 0])
+    np.testing.assert_allclose(yaw, expected, atol=1e-12)
+    np.testing.assert_allclose(rate, omega, rtol=1e-12)
+
+
+def test_the_hold_speed_is_a_strict_bound() -> None:
+    vel = np.array([[0.0, 0.5, 0.0], [0.5, 0.0, 0.0], [0.0, 0.7, 0.0]])
+    acc = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]])
+    yaw, rate = yaw_from_velocity(vel, acc, hold_below_m_s=0.5)
+    np.testing.assert_allclose(yaw, [math.pi / 2] * 3)  # 0.5 m/s is not above 0.5: held
+    np.testing.assert_array_equal(rate, [0.0, 0.0, 0.0])
+    yaw, rate = yaw_from_velocity(vel, acc, hold_below_m_s=0.4)
+    np.testing.assert_allclose(yaw, [math.pi / 2, 0.0, math.pi / 2])
+    np.testing.assert_allclose(rate, [(0.0 * 0.0 - 0.5 * 1.0) / 0.25, (0.5 * 1.0 - 0.0) / 0.25, 0.0])

@@ -174,3 +174,9 @@ def test_the_hold_speed_is_a_strict_bound() -> None:
     yaw, rate = yaw_from_velocity(vel, acc, hold_below_m_s=0.4)
     np.testing.assert_allclose(yaw, [math.pi / 2, 0.0, math.pi / 2])
     np.testing.assert_allclose(rate, [(0.0 * 0.0 - 0.5 * 1.0) / 0.25, (0.5 * 1.0 - 0.0) / 0.25, 0.0])
+
+
+def test_a_heading_from_the_first_sample_is_held_after_it() -> None:
+    vel = np.array([[1.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    yaw, _ = yaw_from_velocity(vel, np.zeros_like(vel))
+    np.testing.assert_allclose(yaw, [math.pi / 4] * 3)

@@ -611,4 +611,20 @@ EXPLAINED: dict[str, str] = {
     "bambi_fw.coverage.planner.x__cell_route__mutmut_109":
         "equivalent: perp . out = 0 only if the two lanes had the same c; lanes of a cell never "
         "do",
+    "bambi_fw.companion.flight_controller.x\u01c1FlightController\u01c1start__mutmut_12":
+        "equivalent: _paused_now is only tested for truth, and None is false like False",
+    "bambi_fw.companion.flight_controller.x\u01c1FlightController\u01c1start__mutmut_14":
+        "equivalent: _pause_start is set when a pause begins and read only while paused; the "
+        "value given at start is never read",
+    "bambi_fw.companion.flight_controller.x\u01c1FlightController\u01c1start__mutmut_15":
+        "equivalent: as mutmut_14",
+    "bambi_fw.companion.mission_controller.x\u01c1MissionController\u01c1_trajectory__mutmut_3":
+        "equivalent: the assertion only guards; _trajectory is entered with both the trigger and "
+        "the path set",
+    "bambi_fw.companion.mission_controller.x\u01c1MissionController\u01c1_trajectory__mutmut_70":
+        "equivalent in practice: a leg of exactly 5 cm",
+    "bambi_fw.companion.mission_controller.x\u01c1MissionController\u01c1_trajectory__mutmut_94":
+        "equivalent in practice: the announced duration rounded to the second from the last "
+        "sample or the one before (1 / rate earlier); they round alike unless the duration ends "
+        "within 1 / rate of a half second",
 }

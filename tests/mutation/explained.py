@@ -627,4 +627,8 @@ EXPLAINED: dict[str, str] = {
         "equivalent in practice: the announced duration rounded to the second from the last "
         "sample or the one before (1 / rate earlier); they round alike unless the duration ends "
         "within 1 / rate of a half second",
+    "bambi_fw.coverage.planner.x__cells_at__mutmut_16":
+        "equivalent: simplify(0) only drops collinear vertices, which change neither the "
+        "boustrophedon cells nor their lanes (checked on a rectangle with collinear vertices: "
+        "same cell, same lanes)",
 }

@@ -77,3 +77,14 @@ def test_work_estimate_of_a_strip_narrower_than_a_lane_is_one_lane() -> None:
 ])
 def test_route_length(pts: object, expected: float) -> None:
     assert _route_len(np.asarray(pts, float)) == expected
+
+
+def test_a_hole_smaller_than_the_tolerance_survives_the_simplification() -> None:
+    """Holes are never surveyed, however small: the simplification keeps the topology, so a
+    0.5 m hole (a post, a well) still splits the lanes around it instead of vanishing."""
+    region = box(0.0, 0.0, 200.0, 100.0).difference(box(100.0, 50.0, 100.5, 50.5))
+    cells = _cells_at(region, 0.0, CAM, 0.5, Polygon())
+    assert len(cells) == 4
+    from shapely import union_all
+
+    assert union_all([c.poly_lane for c in cells]).area < 200.0 * 100.0 - 0.1

@@ -507,3 +507,66 @@ def test_hover_after_an_offboard_loss_holds_where_and_how_the_vehicle_was() -> N
     for _mask, pos, _vel, _acc, yaw in link.sent_setpoints:
         np.testing.assert_allclose(pos, [3.0, -2.0, -9.0])
         assert yaw == pytest.approx(0.7)
+
+
+# ---- abort: every branch, its STATUSTEXT and what it leaves alone -------------------------------
+def _stop(mc: MissionController, link: FakeLink) -> None:
+    assert _send(mc, link, Trigger(0.0))[0] == M.MAV_RESULT_ACCEPTED
+
+
+def test_abort_says_why_in_the_state_text() -> None:
+    mc, link = _ready()
+    _send(mc, link, Trigger(1.0))
+    _stop(mc, link)
+    assert link.texts[-1] == f"BB_{McState.READY.value}-aborted"
+    _send(mc, link, Trigger(1.0))
+    link.answer_last(M.MAV_RESULT_ACCEPTED)
+    link.state.armed = True
+    _step(mc, link)
+    assert mc.state is McState.TAKING_OFF
+    _stop(mc, link)
+    assert link.texts[-1] == f"BB_{McState.LANDING.value}-aborted"
+    assert mc.aborts == 2
+
+
+def test_abort_in_the_air_names_the_stop_trigger() -> None:
+    mc, link = _ready()
+    mc.state = McState.COVERAGE_FLIGHT
+    link.state.armed, link.state.landed_state = True, 2
+    _stop(mc, link)
+    assert link.texts[-1] == f"BB_{McState.MISSION_CANCELLING_RTL.value}-stop trigger"
+
+
+def test_abort_while_holding_in_failsafe_returns_home_as_a_failsafe() -> None:
+    mc, link = _ready()
+    mc.state = McState.FAILSAFE_HOLD
+    link.state.armed, link.state.landed_state = True, 2
+    _stop(mc, link)
+    assert mc.state is McState.FAILSAFE_RTL and link.modes_requested() == [pm.RTL]
+    assert link.texts[-1] == f"BB_{McState.FAILSAFE_RTL.value}-stop trigger"
+
+
+@pytest.mark.parametrize("landed, state, modes", [(1, McState.READY, []),
+                                                  (2, McState.MISSION_CANCELLING_RTL, [pm.RTL])])
+def test_abort_while_waiting_for_reset(landed: int, state: McState, modes: list[pm.Px4Mode]) -> None:
+    """The stop that resets a companion waiting after a mission: on the ground it is READY at
+    once; still in the air (landed_state 2) it brings the vehicle home first."""
+    mc, link = _ready()
+    mc.state = McState.WAITING_FOR_RESET
+    link.state.landed_state = landed
+    link.state.armed = landed != 1
+    _stop(mc, link)
+    assert mc.state is state and link.modes_requested() == modes
+    assert link.texts[-1] == f"BB_{state.value}-reset"
+
+
+@pytest.mark.parametrize("state", [McState.READY, McState.LANDING, McState.FAILSAFE_RTL, McState.FAILSAFE_LAND,
+                                   McState.MISSION_CANCELLING_RTL])
+def test_abort_where_nothing_is_left_to_stop_changes_no_state_and_no_mode(state: McState) -> None:
+    mc, link = _ready()
+    mc.state = state
+    link.state.armed, link.state.landed_state = state is not McState.READY, 1 if state is McState.READY else 2
+    n_texts = len(link.texts)
+    _stop(mc, link)
+    assert mc.state is state and link.modes_requested() == [] and mc.aborts == 1
+    assert not [t for t in link.texts[n_texts:] if t.startswith("BB_")]

@@ -570,3 +570,50 @@ def test_abort_where_nothing_is_left_to_stop_changes_no_state_and_no_mode(state:
     _stop(mc, link)
     assert mc.state is state and link.modes_requested() == [] and mc.aborts == 1
     assert not [t for t in link.texts[n_texts:] if t.startswith("BB_")]
+
+
+# ---- arming, by hand -------------------------------------------------------------------------------
+def _arm_commands(link: FakeLink) -> list[Command]:
+    return [c for c in link.commands if c.command == M.MAV_CMD_COMPONENT_ARM_DISARM]
+
+
+def test_take_off_waits_for_the_vehicle_to_report_armed_and_climbs_above_home() -> None:
+    mc, link = _ready()
+    link.state.t_s = 100.0
+    link.state.alt_amsl_m = HOME[2] + 3.0  # the vehicle's own altitude reads 3 m above home
+    _send(mc, link, Trigger(1.0, param2=12.0))
+    link.answer_last(M.MAV_RESULT_ACCEPTED)
+    _step(mc, link)  # accepted, not yet armed in the HEARTBEAT: still arming, no take-off yet
+    assert mc.state is McState.ARMING
+    assert [c.command for c in link.commands] == [M.MAV_CMD_COMPONENT_ARM_DISARM]
+    link.state.armed = True
+    _step(mc, link)
+    assert mc.state is McState.TAKING_OFF and mc.home == HOME
+    takeoff = link.commands[-1]
+    assert takeoff.command == M.MAV_CMD_NAV_TAKEOFF and takeoff.params[6] == pytest.approx(HOME[2] + 12.0)
+    _step(mc, link)
+    assert [c.command for c in link.commands].count(M.MAV_CMD_NAV_TAKEOFF) == 1
+
+
+def test_take_off_altitude_without_home_is_above_the_vehicle() -> None:
+    mc, link = _ready()
+    _send(mc, link, Trigger(1.0, param2=12.0))
+    link.state.home = None  # home lost while arming
+    link.state.alt_amsl_m = HOME[2] + 3.0
+    link.answer_last(M.MAV_RESULT_ACCEPTED)
+    link.state.armed = True
+    _step(mc, link)
+    assert mc.state is McState.TAKING_OFF and mc.faults == 0
+    assert link.commands[-1].params[6] == pytest.approx(HOME[2] + 3.0 + 12.0)
+
+
+def test_a_refused_arm_is_tried_again_only_after_arm_interval_s() -> None:
+    cfg = McConfig(arm_interval_s=2.0)
+    mc, link = _ready(cfg)
+    link.state.t_s = 100.0
+    _send(mc, link, Trigger(1.0))
+    link.answer_last(M.MAV_RESULT_TEMPORARILY_REJECTED)
+    _step(mc, link, dt=0.5, n=3)  # 1.5 s later: not yet
+    assert len(_arm_commands(link)) == 1
+    _step(mc, link, dt=0.5, n=1)  # 2.0 s: again
+    assert len(_arm_commands(link)) == 2 and mc.state is McState.ARMING

@@ -37,3 +37,37 @@ def test_from_command_keeps_values_unchecked() -> None:
     t = MissionTrigger.from_command(Cmd(1.0, param2=-5.0, param3=123.0, param4=-999.0, param5=0.0, param6=1e9,
                                         param7=-1.0))
     assert t == MissionTrigger(True, -5.0, 123.0, -999.0, 0.0, 1e9, -1.0)
+
+
+# ---- validate_trigger: each range at both ends, the error naming param and field ----------------
+from types import SimpleNamespace  # noqa: E402
+
+from bambi_fw.companion.trigger import TriggerError, TriggerLimits, validate_trigger  # noqa: E402
+
+_OK = dict(param1=1.0, param2=10.0, param3=46.45, param4=11.49, param5=520.0, param6=15.0, param7=0.0)
+#: (param index, field, lowest and highest accepted value) with TriggerLimits() and no home
+_RANGES = [(2, "takeoff_alt_m", 1.0, 120.0), (3, "ortho_lat_deg", -90.0, 90.0), (4, "ortho_lon_deg", -180.0, 180.0),
+           (5, "ortho_alt_amsl_m", -500.0, 9000.0), (6, "scan_alt_m", 1.0, 120.0), (7, "footprint_min_m", 0.0, 1000.0)]
+
+
+def _msg(**kw: float) -> SimpleNamespace:
+    return SimpleNamespace(**{**_OK, **kw})
+
+
+@pytest.mark.parametrize("param, field, lo, hi", _RANGES)
+def test_each_trigger_range_accepts_both_ends(param: int, field: str, lo: float, hi: float) -> None:
+    for v in (lo, hi):
+        trig = validate_trigger(_msg(**{f"param{param}": v}), TriggerLimits(), None)
+        assert getattr(trig, field) == v
+
+
+@pytest.mark.parametrize("param, field, lo, hi", _RANGES)
+def test_just_outside_a_range_is_refused_naming_param_and_field(param: int, field: str, lo: float, hi: float) -> None:
+    for v in (lo - 0.5, hi + 0.5):
+        with pytest.raises(TriggerError) as ei:
+            validate_trigger(_msg(**{f"param{param}": v}), TriggerLimits(), None)
+        e = ei.value
+        assert (e.param, e.field, e.value) == (param, field, v)
+        assert e.why == f"not in [{lo:g},{hi:g}]"
+        assert str(e) == f"param{param} {field}={v:.6g}: not in [{lo:g},{hi:g}]"
+        assert e.statustext.startswith(f"BB denied {field}=") or e.statustext.startswith(f"BB denied p{param} ")

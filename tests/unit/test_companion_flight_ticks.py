@@ -344,3 +344,15 @@ def test_a_flight_stopped_in_a_pause_leaves_no_pause_to_the_next_flight() -> Non
     assert fresh.state is FcState.FLYING
     assert reused.state is FcState.FLYING and not reused._paused_now
     assert reused.index == fresh.index
+
+
+def test_a_hover_after_stop_has_no_trajectory_to_send() -> None:
+    """stop() drops the trajectory: a hover asked for afterwards (the mission controller's
+    hold) sends nothing and raises nothing; status reports no samples."""
+    fc, link = _flying()
+    fc.stop()
+    assert fc.traj is None and fc.status()["n"] == 0
+    fc.hover()
+    n = len(link.sent_setpoints)
+    _step(fc, link, 3)
+    assert len(link.sent_setpoints) == n

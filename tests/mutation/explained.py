@@ -631,4 +631,16 @@ EXPLAINED: dict[str, str] = {
         "equivalent: simplify(0) only drops collinear vertices, which change neither the "
         "boustrophedon cells nor their lanes (checked on a rectangle with collinear vertices: "
         "same cell, same lanes)",
+    "bambi_fw.companion.mission_controller.x\u01c1MissionController\u01c1fault__mutmut_13":
+        "equivalent: since Python 3.10 print_exception ignores its first argument when the "
+        "exception and traceback are given",
+    "bambi_fw.companion.mission_controller.x\u01c1MissionController\u01c1fault__mutmut_21":
+        "equivalent: as mutmut_13",
+    "bambi_fw.companion.mission_controller.x\u01c1MissionController\u01c1fault__mutmut_16":
+        "equivalent: print_exception writes to sys.stderr when file is None",
+    "bambi_fw.companion.mission_controller.x\u01c1MissionController\u01c1fault__mutmut_20":
+        "equivalent: as mutmut_16 (file left at its default, sys.stderr)",
+    "bambi_fw.companion.mission_controller.x\u01c1MissionController\u01c1enter_failsafe__mutmut_23":
+        "equivalent: the STATUSTEXT is cut at 50 characters, and 'BB_FAILSAFE_HOLD-' plus a "
+        "40-character note is already longer",
 }

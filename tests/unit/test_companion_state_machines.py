@@ -617,3 +617,95 @@ def test_a_refused_arm_is_tried_again_only_after_arm_interval_s() -> None:
     assert len(_arm_commands(link)) == 1
     _step(mc, link, dt=0.5, n=1)  # 2.0 s: again
     assert len(_arm_commands(link)) == 2 and mc.state is McState.ARMING
+
+
+# ---- faults and entering the safe state: counters, texts, the log --------------------------------
+class SeverityLink(FakeLink):
+    """FakeLink that also keeps each STATUSTEXT's severity."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.severities: list[int] = []
+
+    def statustext(self, severity: int, text: str) -> None:
+        self.severities.append(int(severity))
+        super().statustext(severity, text)
+
+
+def _ready_sev() -> tuple[MissionController, SeverityLink]:
+    link = SeverityLink()
+    _on_ground(link)
+    mc = MissionController(link, McConfig())  # type: ignore[arg-type]
+    mc.tick()
+    assert mc.state is McState.READY
+    return mc, link
+
+
+def _in_air(mc: MissionController, link: FakeLink, state: McState, mode: pm.Px4Mode = pm.OFFBOARD) -> None:
+    mc.state = state
+    link.state.armed, link.state.landed_state, link.state.mode = True, 2, mode
+
+
+def test_a_fault_is_counted_logged_printed_and_told_as_critical(capsys: pytest.CaptureFixture[str]) -> None:
+    mc, link = _ready_sev()
+    _in_air(mc, link, McState.COVERAGE_FLIGHT)
+    link.state.t_s = 42.5
+    long = "x" * 300
+    try:
+        raise ValueError(long)
+    except ValueError as exc:  # raised, so that it carries a traceback
+        mc.fault(exc, "tick")
+    assert mc.faults == 1 and mc.failsafes == 1
+    t, state, text = mc.fault_log[-1]
+    assert (t, state) == (42.5, McState.COVERAGE_FLIGHT.value)
+    assert text == f"tick: ValueError: {long}"[:200] and len(text) == 200
+    err = capsys.readouterr().err
+    assert err.startswith(f"companion fault in {McState.COVERAGE_FLIGHT.value} (tick): ValueError: xxx")
+    assert "Traceback (most recent call last)" in err and "test_companion_state_machines.py" in err
+    assert err.rstrip().splitlines()[-1].startswith("ValueError: xxx")  # the exception printed with its type
+    k = link.texts.index(f"BB fault in {McState.COVERAGE_FLIGHT.value}: ValueError")
+    assert link.severities[k] == M.MAV_SEVERITY_CRITICAL
+    assert mc.state is McState.FAILSAFE_HOLD and link.texts[-1] == f"BB_{McState.FAILSAFE_HOLD.value}-fault ValueError"
+    mc.state = McState.COVERAGE_FLIGHT
+    mc.fault(KeyError("k"), "link")
+    assert mc.faults == 2 and mc.failsafes == 2
+
+
+def test_after_20_faults_the_next_one_lands() -> None:
+    mc, link = _ready()
+    _in_air(mc, link, McState.COVERAGE_FLIGHT)
+    for k in range(20):
+        mc.state = McState.COVERAGE_FLIGHT
+        mc.fault(RuntimeError(str(k)), "tick")
+        assert mc.state is McState.FAILSAFE_HOLD, k  # the 20th still holds
+    mc.state = McState.COVERAGE_FLIGHT
+    mc.fault(RuntimeError("21st"), "tick")
+    assert mc.faults == 21 and mc.state is McState.FAILSAFE_LAND
+
+
+@pytest.mark.parametrize("mode, state", [(pm.LAND, McState.FAILSAFE_LAND), (pm.RTL, McState.FAILSAFE_RTL),
+                                         (pm.OFFBOARD, McState.FAILSAFE_HOLD)])
+def test_entering_the_failsafe_in_the_air_keeps_land_or_rtl_and_says_why(mode: pm.Px4Mode, state: McState) -> None:
+    mc, link = _ready()
+    _in_air(mc, link, McState.COVERAGE_FLIGHT, mode)
+    mc.enter_failsafe("link lost")
+    assert mc.state is state and mc.failsafes == 1
+    assert link.texts[-1] == f"BB_{state.value}-link lost"
+    assert link.modes_requested() == ([pm.LOITER] if state is McState.FAILSAFE_HOLD else [])
+
+
+def test_entering_the_failsafe_on_the_ground_disarms_or_goes_back_to_init() -> None:
+    why = "a reason long enough to be cut at forty characters"
+    mc, link = _ready()
+    link.state.armed = True  # on the ground, armed
+    mc.enter_failsafe(why)
+    assert mc.state is McState.FAILSAFE_HOLD
+    # the note is cut at 40 characters, the STATUSTEXT at 50
+    assert link.texts[-1] == (f"BB_{McState.FAILSAFE_HOLD.value}-" + f"on ground, disarming: {why}"[:40])[:50]
+    assert [c.command for c in link.commands] == [M.MAV_CMD_COMPONENT_ARM_DISARM] and link.commands[-1].params[0] == 0.0
+    mc2, link2 = _ready()
+    mc2.enter_failsafe(why)  # on the ground, disarmed
+    assert mc2.state is McState.INIT and link2.commands == []
+    assert link2.texts[-1] == f"BB_{McState.INIT.value}-" + f"on ground after {why}"[:40]  # 48 characters
+    mc2.enter_failsafe(why)
+    assert mc2.failsafes == 2

@@ -71,3 +71,27 @@ def test_just_outside_a_range_is_refused_naming_param_and_field(param: int, fiel
         assert e.why == f"not in [{lo:g},{hi:g}]"
         assert str(e) == f"param{param} {field}={v:.6g}: not in [{lo:g},{hi:g}]"
         assert e.statustext.startswith(f"BB denied {field}=") or e.statustext.startswith(f"BB denied p{param} ")
+
+
+@pytest.mark.parametrize("param, field", [(1, "start"), (2, "takeoff_alt_m"), (3, "ortho_lat_deg"),
+                                          (4, "ortho_lon_deg"), (5, "ortho_alt_amsl_m"), (6, "scan_alt_m"),
+                                          (7, "footprint_min_m")])
+def test_a_parameter_that_is_not_a_number_or_not_finite_is_named(param: int, field: str) -> None:
+    import math
+
+    with pytest.raises(TriggerError) as ei:
+        validate_trigger(_msg(**{f"param{param}": "ten"}), TriggerLimits(), None)
+    e = ei.value
+    assert (e.param, e.field, e.why) == (param, field, "not a number") and math.isnan(e.value)
+    assert str(e) == f"param{param} {field}=nan: not a number"
+    with pytest.raises(TriggerError) as ei:
+        validate_trigger(_msg(**{f"param{param}": math.inf}), TriggerLimits(), None)
+    assert (ei.value.param, ei.value.field, ei.value.value, ei.value.why) == (param, field, math.inf, "not finite")
+
+
+def test_start_other_than_0_or_1_and_the_stop_trigger() -> None:
+    with pytest.raises(TriggerError) as ei:
+        validate_trigger(_msg(param1=2.0), TriggerLimits(), None)
+    assert (ei.value.param, ei.value.field, ei.value.why) == (1, "start", "must be 0 or 1")
+    stop = validate_trigger(_msg(param1=0.0), TriggerLimits(), None)
+    assert stop.start is False

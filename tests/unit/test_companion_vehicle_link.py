@@ -163,3 +163,15 @@ def test_a_step_request_is_answered_by_answer_step_only(pair: tuple[Autopilot, V
     ap.send(M.MAVLink_timesync_message(5, 99))
     link.poll(0.1)
     assert link.step_request is None
+
+
+def test_a_new_request_replaces_only_an_unanswered_one_of_the_same_command(pair: tuple[Autopilot, VehicleLink]) -> None:
+    ap, link = pair
+    mode = link.set_mode(pm.LOITER)
+    arm = link.arm()
+    assert link.commands == [mode, arm]  # another command: both pending
+    again = link.set_mode(pm.RTL)
+    assert link.commands == [arm, again]  # the unanswered DO_SET_MODE replaced
+    arm.result = M.MAV_RESULT_ACCEPTED  # answered: kept beside a new ARM
+    arm2 = link.arm()
+    assert link.commands == [arm, again, arm2]

@@ -643,4 +643,19 @@ EXPLAINED: dict[str, str] = {
     "bambi_fw.companion.mission_controller.x\u01c1MissionController\u01c1enter_failsafe__mutmut_23":
         "equivalent: the STATUSTEXT is cut at 50 characters, and 'BB_FAILSAFE_HOLD-' plus a "
         "40-character note is already longer",
+    "bambi_fw.coverage.planner.x__resolve_origin__mutmut_9":
+        "equivalent: LocalTangentPlane's altitude defaults to 0.0",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_65":
+        "equivalent in practice: the union's area plus 1e-6 m^2 equal to the parcels' sum to the "
+        "last bit",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_70":
+        "equivalent: union_all([]) is an empty geometry, and every reader of excl tests is_empty "
+        "first (as mutmut_138)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_78":
+        "equivalent: an empty target has zero area, and a difference of polygons that is not "
+        "empty has positive area (GEOS drops lower-dimensional pieces of a polygon difference)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_79":
+        "equivalent: as mutmut_78, a target of exactly zero area that is not empty does not occur",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_103":
+        "equivalent in practice: a field spanning exactly 20,000 m to the last bit",
 }

@@ -95,3 +95,42 @@ def test_start_other_than_0_or_1_and_the_stop_trigger() -> None:
     assert (ei.value.param, ei.value.field, ei.value.why) == (1, "start", "must be 0 or 1")
     stop = validate_trigger(_msg(param1=0.0), TriggerLimits(), None)
     assert stop.start is False
+
+
+HOME3 = (46.45, 11.49, 500.0)
+
+
+def test_a_valid_start_carries_every_parameter() -> None:
+    trig = validate_trigger(_msg(param5=HOME3[2] + 20.0), TriggerLimits(), HOME3)
+    assert (trig.start, trig.takeoff_alt_m, trig.ortho_lat_deg, trig.ortho_lon_deg, trig.ortho_alt_amsl_m,
+            trig.scan_alt_m, trig.footprint_min_m) == (True, 10.0, 46.45, 11.49, HOME3[2] + 20.0, 15.0, 0.0)
+
+
+@pytest.mark.parametrize("agl, ok", [(1.0, True), (0.5, False), (120.0, True), (120.5, False)])
+def test_the_orthophoto_altitude_above_home_is_checked_at_both_ends(agl: float, ok: bool) -> None:
+    msg = _msg(param5=HOME3[2] + agl)
+    if ok:
+        assert validate_trigger(msg, TriggerLimits(), HOME3).ortho_alt_amsl_m == HOME3[2] + agl
+        return
+    with pytest.raises(TriggerError) as ei:
+        validate_trigger(msg, TriggerLimits(), HOME3)
+    assert (ei.value.param, ei.value.field, ei.value.value, ei.value.why) == \
+        (5, "ortho_alt_amsl_m", HOME3[2] + agl, f"is {agl:.4g} m AGL")
+
+
+@pytest.mark.parametrize("azimuth_deg", [0.0, 90.0])
+@pytest.mark.parametrize("dist_m, ok", [(4990.0, True), (5050.0, False)])
+def test_the_orthophoto_point_is_at_most_max_range_m_from_home(azimuth_deg: float, dist_m: float, ok: bool) -> None:
+    """Points 4.99 and 5.05 km north and east of home (pyproj's geodesic; within centimetres of
+    the tangent-plane distance the check uses)."""
+    import pyproj
+
+    lon, lat, _ = pyproj.Geod(ellps="WGS84").fwd(HOME3[1], HOME3[0], azimuth_deg, dist_m)
+    msg = _msg(param3=lat, param4=lon, param5=HOME3[2] + 20.0)
+    if ok:
+        trig = validate_trigger(msg, TriggerLimits(), HOME3)
+        assert (trig.ortho_lat_deg, trig.ortho_lon_deg) == (lat, lon)
+        return
+    with pytest.raises(TriggerError) as ei:
+        validate_trigger(msg, TriggerLimits(), HOME3)
+    assert (ei.value.param, ei.value.field, ei.value.value, ei.value.why) == (3, "ortho_lat_deg", lat, "5.05 km from home")

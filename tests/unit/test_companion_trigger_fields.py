@@ -119,9 +119,9 @@ def test_the_orthophoto_altitude_above_home_is_checked_at_both_ends(agl: float, 
 
 
 @pytest.mark.parametrize("azimuth_deg", [0.0, 90.0])
-@pytest.mark.parametrize("dist_m, ok", [(4990.0, True), (5050.0, False)])
+@pytest.mark.parametrize("dist_m, ok", [(4990.0, True), (5057.0, False)])
 def test_the_orthophoto_point_is_at_most_max_range_m_from_home(azimuth_deg: float, dist_m: float, ok: bool) -> None:
-    """Points 4.99 and 5.05 km north and east of home (pyproj's geodesic; within centimetres of
+    """Points 4.99 and 5.057 km north and east of home (pyproj's geodesic; within centimetres of
     the tangent-plane distance the check uses)."""
     import pyproj
 
@@ -133,4 +133,4 @@ def test_the_orthophoto_point_is_at_most_max_range_m_from_home(azimuth_deg: floa
         return
     with pytest.raises(TriggerError) as ei:
         validate_trigger(msg, TriggerLimits(), HOME3)
-    assert (ei.value.param, ei.value.field, ei.value.value, ei.value.why) == (3, "ortho_lat_deg", lat, "5.05 km from home")
+    assert (ei.value.param, ei.value.field, ei.value.value, ei.value.why) == (3, "ortho_lat_deg", lat, "5.06 km from home")

@@ -709,3 +709,27 @@ def test_entering_the_failsafe_on_the_ground_disarms_or_goes_back_to_init() -> N
     assert link2.texts[-1] == f"BB_{McState.INIT.value}-" + f"on ground after {why}"[:40]  # 48 characters
     mc2.enter_failsafe(why)
     assert mc2.failsafes == 2
+
+
+# ---- answer(): exactly one COMMAND_ACK even when the handler fails ----------------------------------
+def test_a_trigger_handler_that_fails_before_answering_is_answered_failed(monkeypatch: pytest.MonkeyPatch) -> None:
+    mc, link = _ready()
+
+    def boom(msg: Any) -> None:
+        raise RuntimeError("handler failed")
+
+    monkeypatch.setattr(mc, "on_trigger", boom)
+    assert _send(mc, link, Trigger(1.0)) == (M.MAV_RESULT_FAILED, 0)
+    assert mc.faults == 1 and mc.fault_log[-1][2] == "trigger: RuntimeError: handler failed"
+
+
+def test_a_trigger_handler_that_fails_after_answering_is_not_answered_twice(monkeypatch: pytest.MonkeyPatch) -> None:
+    mc, link = _ready()
+
+    def ack_then_boom(msg: Any) -> None:
+        link.ack(msg, M.MAV_RESULT_ACCEPTED)
+        raise RuntimeError("after the ACK")
+
+    monkeypatch.setattr(mc, "on_trigger", ack_then_boom)
+    assert _send(mc, link, Trigger(1.0)) == (M.MAV_RESULT_ACCEPTED, 0)  # _send checks: one ACK only
+    assert mc.faults == 1

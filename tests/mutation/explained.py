@@ -658,4 +658,7 @@ EXPLAINED: dict[str, str] = {
         "equivalent: as mutmut_78, a target of exactly zero area that is not empty does not occur",
     "bambi_fw.coverage.planner.x_plan_coverage__mutmut_103":
         "equivalent in practice: a field spanning exactly 20,000 m to the last bit",
+    "bambi_fw.companion.mission_controller.x_run_companion__mutmut_51":
+        "equivalent in practice: the linger ending exactly FINAL_LINGER_S after the last mission "
+        "to the clock's resolution",
 }

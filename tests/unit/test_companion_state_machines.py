@@ -733,3 +733,14 @@ def test_a_trigger_handler_that_fails_after_answering_is_not_answered_twice(monk
     monkeypatch.setattr(mc, "on_trigger", ack_then_boom)
     assert _send(mc, link, Trigger(1.0)) == (M.MAV_RESULT_ACCEPTED, 0)  # _send checks: one ACK only
     assert mc.faults == 1
+
+
+@pytest.mark.parametrize("landed, armed, on_ground", [(1, False, True), (1, True, True), (0, False, True),
+                                                      (0, True, False), (2, False, False), (2, True, False),
+                                                      (3, False, False), (4, True, False)])
+def test_on_the_ground_is_landed_or_unknown_and_disarmed(landed: int, armed: bool, on_ground: bool) -> None:
+    """MAV_LANDED_STATE: 0 undefined, 1 on ground, 2 in air, 3 taking off, 4 landing. With no
+    landed state reported, only a disarmed vehicle counts as on the ground."""
+    mc, link = _ready()
+    link.state.landed_state, link.state.armed = landed, armed
+    assert mc._on_ground() is on_ground

@@ -517,3 +517,16 @@ def test_the_damaged_shard_warning_points_at_the_caller(tmp_path: Path) -> None:
     with pytest.warns(shards.DamagedShardWarning) as rec:
         shards.read_records(out)
     assert rec[0].filename == __file__
+
+
+def test_run_chunk_flies_each_key_as_run_one_does() -> None:
+    """The worker task itself (the tests above replace it): one record per (profile, index),
+    in order, each the record run_one gives for that seed, index, profile and space."""
+    from bambi_fw.campaign.encounter import run_one
+
+    keys = [("spec", 1), ("px4cp", 2)]
+    for space in ("full", "envelope-physics"):
+        got = driver.run_chunk(3, keys, space)
+        assert got == [run_one(3, i, p, space) for p, i in keys]
+        assert [(r["profile"], r["index"]) for r in got] == keys
+    assert driver.run_chunk(3, keys) == driver.run_chunk(3, keys, "full")

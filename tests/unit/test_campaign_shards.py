@@ -524,9 +524,12 @@ def test_run_chunk_flies_each_key_as_run_one_does() -> None:
     in order, each the record run_one gives for that seed, index, profile and space."""
     from bambi_fw.campaign.encounter import run_one
 
+    def same(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:  # all but the measured wall time
+        return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]
+
     keys = [("spec", 1), ("px4cp", 2)]
     for space in ("full", "envelope-physics"):
         got = driver.run_chunk(3, keys, space)
-        assert got == [run_one(3, i, p, space) for p, i in keys]
+        assert same(got) == same([run_one(3, i, p, space) for p, i in keys])
         assert [(r["profile"], r["index"]) for r in got] == keys
-    assert driver.run_chunk(3, keys) == driver.run_chunk(3, keys, "full")
+    assert same(driver.run_chunk(3, keys)) == same(driver.run_chunk(3, keys, "full"))

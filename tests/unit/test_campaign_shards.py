@@ -14,6 +14,7 @@ import warnings
 from pathlib import Path
 from typing import Any, Sequence
 
+import numpy as np
 import pytest
 
 from bambi_fw.campaign import driver, shards
@@ -530,6 +531,6 @@ def test_run_chunk_flies_each_key_as_run_one_does() -> None:
     keys = [("spec", 1), ("px4cp", 2)]
     for space in ("full", "envelope-physics"):
         got = driver.run_chunk(3, keys, space)
-        assert same(got) == same([run_one(3, i, p, space) for p, i in keys])
+        np.testing.assert_equal(same(got), same([run_one(3, i, p, space) for p, i in keys]))  # NaN == NaN
         assert [(r["profile"], r["index"]) for r in got] == keys
-    assert same(driver.run_chunk(3, keys)) == same(driver.run_chunk(3, keys, "full"))
+    np.testing.assert_equal(same(driver.run_chunk(3, keys)), same(driver.run_chunk(3, keys, "full")))

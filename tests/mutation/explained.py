@@ -661,4 +661,31 @@ EXPLAINED: dict[str, str] = {
     "bambi_fw.companion.mission_controller.x_run_companion__mutmut_51":
         "equivalent in practice: the linger ending exactly FINAL_LINGER_S after the last mission "
         "to the clock's resolution",
+    "bambi_fw.coverage.planner.x__cell_route__mutmut_185":
+        "equivalent: the route points are Python floats, so asarray gives float64 without the "
+        "dtype",
+    "bambi_fw.coverage.planner.x__cell_route__mutmut_187":
+        "equivalent: as mutmut_185",
+    "bambi_fw.coverage.planner.x__cell_route__mutmut_193":
+        "equivalent: the (a, c) array has two columns, so 1:3 is 1:2",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_634":
+        "equivalent: without lanes union_all([]) is empty, and its length outside the field is 0, "
+        "as the else gives",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_498":
+        "not killed (open): the end-capture tolerance divided instead of multiplied by the lane "
+        "length; it differs only for a lane within 0.2 mm of a multiple of the trigger distance, "
+        "which millimetre waypoints cannot give (see mutmut_494)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_371":
+        "killed on today's code by test_transit_legs_go_around_no_fly_areas_and_are_not_lanes "
+        "(the mutant applied to the file); the re-run used the run's planner.py, where that test "
+        "fails unmutated (the defect it was written for), so it was left out there",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_406":
+        "killed on today's code by test_transit_legs_go_around_no_fly_areas_and_are_not_lanes "
+        "(see mutmut_371)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_412":
+        "killed on today's code by test_transit_legs_go_around_no_fly_areas_and_are_not_lanes "
+        "(see mutmut_371)",
+    "bambi_fw.coverage.planner.x_plan_coverage__mutmut_414":
+        "killed on today's code by test_transit_legs_go_around_no_fly_areas_and_are_not_lanes "
+        "(see mutmut_371)",
 }

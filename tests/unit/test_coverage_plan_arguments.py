@@ -680,3 +680,14 @@ def test_errors_name_the_unnamed_boundary_and_its_holes_from_1() -> None:
         Field.from_lonlat(outer, holes=[good, [[11.49, math.nan], [11.5, 46.4], [11.5, 46.5]]])
     with pytest.raises(CoverageInputError, match=r"^parcel 'Acker' hole 1 contains NaN"):
         Field.from_lonlat(outer, name="Acker", holes=[[[11.49, math.nan], [11.5, 46.4], [11.5, 46.5]]])
+
+
+def test_a_tree_crown_left_unsurveyed_lowers_the_parcel_share_and_is_warned() -> None:
+    """A 25 m crown (30 m with its margin) in the middle of the field is neither flown nor
+    photographed beyond what the footprints next to it see: the parcel's share drops well
+    below 1 and the warning gives it in percent beside min_coverage."""
+    path = plan_coverage(FIELD, CAM, origin=HOME, obstacles=[_pole(110.0, 60.0, radius_m=25.0)])
+    share = float(path.coverage_per_parcel[0])
+    assert 0.8 < share < 0.99
+    assert [w for w in path.warnings if "planned coverage" in w] == [
+        f"parcel 1: planned coverage {100 * share:.2f} % is below 99.5 %"]

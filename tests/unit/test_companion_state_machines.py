@@ -62,6 +62,7 @@ class FakeLink:
     upload_result: int | None = None
     uploads: list[Any] = field(default_factory=list)
     sent_setpoints: list[tuple[Any, ...]] = field(default_factory=list)  #: (mask, pos, vel, acc, yaw)
+    acked: list[Any] = field(default_factory=list)  #: the message each COMMAND_ACK answers
 
     # -- what the controllers call --------------------------------------------------------
     def command(self, command: int, *params: float, tries: int = 3) -> Command:
@@ -91,6 +92,7 @@ class FakeLink:
     def ack(self, msg: Any, result: int, result_param2: int = 0) -> None:
         self.acks_sent += 1
         self.acks.append((int(result), int(result_param2)))
+        self.acked.append(msg)
 
     def heartbeat_now(self) -> None:
         pass
@@ -133,6 +135,7 @@ def _send(mc: MissionController, link: FakeLink, trig: Trigger) -> tuple[int, in
     n = len(link.acks)
     mc.tick()
     assert len(link.acks) == n + 1, "every trigger gets exactly one COMMAND_ACK"
+    assert link.acked[-1] is trig, "the ACK answers this trigger (its sender and command)"
     return link.acks[-1]
 
 
@@ -744,3 +747,16 @@ def test_on_the_ground_is_landed_or_unknown_and_disarmed(landed: int, armed: boo
     mc, link = _ready()
     link.state.landed_state, link.state.armed = landed, armed
     assert mc._on_ground() is on_ground
+
+
+def test_denials_and_starts_are_counted() -> None:
+    mc, link = _ready()
+    for _ in range(2):
+        assert _send(mc, link, Trigger(7.0))[0] == M.MAV_RESULT_DENIED
+    assert mc.denied == 2
+    assert link.texts[-1].startswith("BB denied start=7")
+    starts = mc.missions_started
+    _send(mc, link, Trigger(1.0))
+    _send(mc, link, Trigger(0.0))
+    _send(mc, link, Trigger(1.0))
+    assert mc.missions_started == starts + 2

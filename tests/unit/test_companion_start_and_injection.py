@@ -235,3 +235,77 @@ def test_a_flight_controller_state_is_named_with_fc_prefix() -> None:
     mc.fault(InjectedFault("x"), "test")
     assert mc.fc.on_enter is not None
     mc.fc.on_enter(FcState.FLYING)
+
+
+def test_the_default_kill_hook_sigkills_its_own_process() -> None:
+    # what "kill:STATE" does outside the tests: SIGKILL, which no handler can catch (the
+    # supervisor then sees "killed by SIGKILL" and restarts the companion)
+    import os
+    import signal
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    code = ("from bambi_fw.companion.mission_controller import MissionController\n"
+            "from tests.unit.test_companion_state_machines import FakeLink\n"
+            "MissionController(FakeLink()).kill_hook()\n"
+            "print('alive')\n")
+    env = dict(os.environ, PYTHONPATH=str(root) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    r = subprocess.run([sys.executable, "-c", code], cwd=root, env=env, capture_output=True, text=True, timeout=120)
+    assert r.returncode == -signal.SIGKILL, r.stderr
+    assert "alive" not in r.stdout
+
+
+# ---- obstacle data watched while flying -----------------------------------------------------------
+
+@pytest.mark.parametrize("state", [McState.COVERAGE_FLIGHT, McState.REACHING_MISSION_START_POINT])
+def test_obstacle_data_older_than_obstacle_stale_s_in_flight_is_one_warning_per_outage(state: McState) -> None:
+    # GIVEN a companion flying (the flight controller idle, so nothing else happens)
+    mc, link = _companion(McConfig(obstacle_stale_s=0.5))
+    mc.state = state
+    _in_air(link, pm.MISSION)
+    st = link.state
+
+    def at(t: float, last_obstacle: float) -> None:
+        st.t_s, st.obstacle_t_s = t, last_obstacle
+        mc.tick()
+
+    # WHEN the last OBSTACLE_DISTANCE is exactly obstacle_stale_s old THEN it is not stale
+    at(10.0, 9.5)
+    assert mc.stale_obstacle_events == 0 and link.texts == []
+    # WHEN it is older THEN one WARNING, counted once however long the outage lasts
+    at(10.01, 9.5)
+    at(10.5, 9.5)
+    at(11.0, 9.5)
+    assert mc.stale_obstacle_events == 1
+    assert list(zip(link.severities, link.texts)) == [(M.MAV_SEVERITY_WARNING, "BB obstacle data stale > 0.5 s")]
+    # WHEN data comes back THEN "back" (INFO); a second outage is a second event
+    at(11.02, 11.0)
+    assert link.texts[-1] == "BB obstacle data back" and link.severities[-1] == M.MAV_SEVERITY_INFO
+    at(11.6, 11.0)
+    assert mc.stale_obstacle_events == 2 and mc.status()["stale_obstacle_events"] == 2
+    assert mc.state is state
+
+
+def test_obstacle_data_is_not_watched_on_the_ground() -> None:
+    mc, link = _companion(McConfig(obstacle_stale_s=0.5))
+    _step(mc, link)
+    assert mc.state is McState.READY
+    link.state.obstacle_t_s = -100.0
+    _step(mc, link, n=5)
+    assert mc.stale_obstacle_events == 0 and not any("obstacle" in t for t in link.texts)
+
+
+def test_data_back_after_landing_is_not_announced() -> None:
+    # an outage that ends after the flight does not get a "back" from the ground
+    mc, link = _companion(McConfig(obstacle_stale_s=0.5))
+    mc.state = McState.COVERAGE_FLIGHT
+    _in_air(link, pm.MISSION)
+    link.state.t_s, link.state.obstacle_t_s = 10.0, 0.0
+    mc.tick()
+    assert mc.stale_obstacle_events == 1
+    mc.state = McState.READY
+    link.state.t_s, link.state.obstacle_t_s = 10.1, 10.1
+    mc.tick()
+    assert "BB obstacle data back" not in link.texts

@@ -326,3 +326,27 @@ def test_stop_after_missions_lingers_then_returns(ap: Autopilot, monkeypatch: py
     linger = run.t_end - marked["t"]
     assert mcmod.FINAL_LINGER_S - 0.05 <= linger < mcmod.FINAL_LINGER_S + 5.0  # max_wall_s is 30 s
     assert late_heartbeats >= 1, "no heartbeat while lingering"
+
+
+def test_the_loop_flies_the_configuration_and_signs_with_the_key_it_is_given(ap: Autopilot) -> None:
+    # GIVEN a configuration that makes INIT fail once, and a signing key
+    from bambi_fw.companion.mission_controller import McConfig
+
+    key = bytes(range(32))
+    run = Run(ap, max_wall_s=30.0, cfg=McConfig(inject_fault="raise:INIT"), signing_key=key)
+    raw: list[bytes] = []
+    end = time.monotonic() + 8.0
+    while time.monotonic() < end and not raw:
+        try:
+            data, ap.peer = ap.sock.recvfrom(65535)
+            raw.append(data)
+        except OSError:
+            pass
+    assert raw, "the companion sent nothing"
+    # THEN what it sends is signed (MAVLink 2 incompat flag 0x01) ...
+    assert raw[0][0] == 0xFD and raw[0][2] & 0x01
+    run.stop.set()
+    status = run.join()
+    # ... and the configuration is the one it was given: the injected fault happened at the
+    # first tick (INIT ticks once before any telemetry)
+    assert status["faults"] == 1 and status["fault_log"][0][1] == "INIT"

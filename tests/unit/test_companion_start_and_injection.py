@@ -309,3 +309,18 @@ def test_data_back_after_landing_is_not_announced() -> None:
     link.state.t_s, link.state.obstacle_t_s = 10.1, 10.1
     mc.tick()
     assert "BB obstacle data back" not in link.texts
+
+
+def test_a_new_controller_is_a_first_start_with_nothing_counted() -> None:
+    link = SeverityLink()
+    mc = MissionController(link)  # type: ignore[arg-type]
+    assert mc.restart_reason is None and not mc.restarted
+    status = mc.status()
+    assert status["state"] == "INIT" and status["restarted"] is None and status["history"] == []
+    assert all(status[k] == 0 for k in ("missions_completed", "aborts", "stale_obstacle_events", "denied",
+                                        "faults", "failsafes", "mode_rerequests"))
+    # a vehicle armed on the ground is a pilot's, not one to take over
+    _on_ground(link)
+    link.state.armed = True
+    mc.tick()
+    assert mc.state is McState.INIT and mc.failsafes == 0

@@ -356,3 +356,30 @@ def test_a_hover_after_stop_has_no_trajectory_to_send() -> None:
     n = len(link.sent_setpoints)
     _step(fc, link, 3)
     assert len(link.sent_setpoints) == n
+
+
+def test_the_start_setpoint_streams_first_points_s_before_offboard_is_asked_whatever_the_clock() -> None:
+    # GIVEN a flight controller started at autopilot time 100 s (not 0)
+    link = FakeLink()
+    link.state.t_s, link.state.pos_ned, link.state.mode = 100.0, np.array([0.0, 0.0, -10.0]), pm.LOITER
+    fc = FlightController(link, FcConfig(first_points_s=1.0, mode_change_timeout_s=1.0))  # type: ignore[arg-type]
+    fc.tick()
+    assert fc.start(_traj())
+    # THEN the start setpoint streams for first_points_s, and only then is OFFBOARD asked
+    _step(fc, link, n=3)
+    assert fc.state is FcState.PUBLISHING_FIRST_POINTS and _offboard_requests(link) == 0
+    assert len(link.sent_setpoints) == 3
+    _step(fc, link)
+    assert fc.state is FcState.WAITING_FOR_MODE_CHANGE and _offboard_requests(link) == 1
+
+
+def test_every_offboard_loss_is_counted() -> None:
+    fc, link = _flying()
+    for k in (1, 2, 3):
+        link.state.mode = pm.LOITER
+        _step(fc, link)
+        assert fc.offboard_losses == k and fc.state is FcState.HOVERING
+        link.state.mode = pm.OFFBOARD
+        _step(fc, link)
+        assert fc.state is FcState.FLYING
+    assert fc.status()["offboard_losses"] == 3

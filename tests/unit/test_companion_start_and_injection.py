@@ -324,3 +324,70 @@ def test_a_new_controller_is_a_first_start_with_nothing_counted() -> None:
     link.state.armed = True
     mc.tick()
     assert mc.state is McState.INIT and mc.failsafes == 0
+
+
+def test_the_flight_controller_flies_the_configured_timings_also_after_a_fault() -> None:
+    from bambi_fw.companion.flight_controller import FcConfig
+
+    fc_cfg = FcConfig(first_points_s=0.75, mode_change_timeout_s=3.0)
+    mc, _ = _companion(McConfig(fc=fc_cfg))
+    assert mc.fc.cfg is fc_cfg
+    mc.fault(RuntimeError("x"), "test")
+    assert mc.fc.cfg is fc_cfg
+
+
+def test_a_statustext_is_cut_at_50_characters() -> None:
+    mc, link = _companion(restarted="killed by SIGKILL after a very long time in the air (3)")
+    mc.tick()
+    notice = next(t for t in link.texts if "restarted" in t)
+    assert notice == "BB companion restarted: killed by SIGKILL after a "
+    assert len(notice) == 50
+
+
+def test_a_start_too_far_from_home_is_denied_with_a_warning() -> None:
+    # GIVEN a ready companion with home known WHEN the orthophoto point is ~7.7 km east of home
+    mc, link = _companion()
+    _step(mc, link)
+    link.inbox.append(Trigger(1.0, param4=Trigger(1.0).param4 + 0.1))
+    mc.tick()
+    # THEN DENIED naming the point (param3, its latitude, begins it), a WARNING, nothing started
+    assert link.acks[-1] == (M.MAV_RESULT_DENIED, 3)
+    assert link.severities[-1] == M.MAV_SEVERITY_WARNING and link.texts[-1].startswith("BB denied")
+    assert mc.state is McState.READY and mc.denied == 1
+
+
+def test_a_fault_while_entering_the_failsafe_lands() -> None:
+    mc, link = _companion()
+    _in_air(link, pm.OFFBOARD)
+
+    def broken(why: str) -> None:
+        raise RuntimeError("failsafe broken")
+
+    mc.enter_failsafe = broken  # type: ignore[method-assign]
+    mc.fault(RuntimeError("first"), "test")
+    assert mc.state is McState.FAILSAFE_LAND and link.modes_requested() == [pm.LAND]
+    assert link.texts[-1] == "BB_FAILSAFE_LAND-fault entering failsafe"
+
+
+def test_the_link_asks_for_a_large_receive_buffer() -> None:
+    import socket as so
+
+    from bambi_fw.companion.vehicle import VehicleLink
+    from bambi_fw.mavlink.link import RCVBUF_BYTES
+
+    s = so.socket(so.AF_INET, so.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    lk = VehicleLink(f"udpout:127.0.0.1:{s.getsockname()[1]}")
+    try:
+        plain = so.socket(so.AF_INET, so.SOCK_DGRAM)
+        default = plain.getsockopt(so.SOL_SOCKET, so.SO_RCVBUF)
+        plain.close()
+        got = lk.conn.port.getsockopt(so.SOL_SOCKET, so.SO_RCVBUF)
+        # Linux doubles the request and caps it at rmem_max
+        cap = 2 * int(open("/proc/sys/net/core/rmem_max").read())
+        if cap <= default:
+            pytest.skip("net.core.rmem_max leaves no room above the default receive buffer")
+        assert got == min(2 * RCVBUF_BYTES, cap) > default
+    finally:
+        lk.close()
+        s.close()

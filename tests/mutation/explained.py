@@ -688,4 +688,176 @@ EXPLAINED: dict[str, str] = {
     "bambi_fw.coverage.planner.x_plan_coverage__mutmut_414":
         "killed on today's code by test_transit_legs_go_around_no_fly_areas_and_are_not_lanes "
         "(see mutmut_371)",
+    # -- companion, the complete run of this round (re-run and applied one by one) ------------
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_3":
+        "not killed (open): MAVLINK20 is set before the link is made in every test process (the "
+        "test modules set it at import), so setdefault never stores the value; in a process "
+        "without it setdefault(key, None) would raise TypeError",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_8":
+        "equivalent: mavutil's own MAVLink object, which the source ids configure, is replaced on"
+        " the next line by the dialect's MAVLink with the same ids; the link never uses mavutil's"
+        " helpers that read source_system/source_component",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_9":
+        "equivalent: mavutil's own MAVLink object, which the source ids configure, is replaced on"
+        " the next line by the dialect's MAVLink with the same ids; the link never uses mavutil's"
+        " helpers that read source_system/source_component",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_10":
+        "not killed (open): autoreconnect acts on TCP and serial links only; the tests (and SITL)"
+        " use UDP, where pymavlink ignores it",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_12":
+        "equivalent: mavutil's own MAVLink object, which the source ids configure, is replaced on"
+        " the next line by the dialect's MAVLink with the same ids; the link never uses mavutil's"
+        " helpers that read source_system/source_component",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_13":
+        "equivalent: mavutil's own MAVLink object, which the source ids configure, is replaced on"
+        " the next line by the dialect's MAVLink with the same ids; the link never uses mavutil's"
+        " helpers that read source_system/source_component",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_14":
+        "not killed (open): autoreconnect acts on TCP and serial links only; the tests (and SITL)"
+        " use UDP, where pymavlink ignores it",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_15":
+        "not killed (open): autoreconnect acts on TCP and serial links only; the tests (and SITL)"
+        " use UDP, where pymavlink ignores it",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_33":
+        "equivalent: without initial_timestamp pymavlink's setup_signing computes the same one "
+        "(10 us ticks since 2015-01-01 from time.time()) as signing_timestamp_now",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_35":
+        "equivalent: sign_outgoing=True is setup_signing's default",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_36":
+        "equivalent: without initial_timestamp pymavlink's setup_signing computes the same one "
+        "(10 us ticks since 2015-01-01 from time.time()) as signing_timestamp_now",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁpoll__mutmut_26":
+        "not killed (open): the batch bound's exact size (2000 or 2001 messages per poll) is not "
+        "asserted; test_a_flood_of_telemetry_is_read_in_bounded_batches_and_still_serviced checks"
+        " that a flood is read in bounded batches and serviced between them",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁpoll__mutmut_27":
+        "not killed (open): the batch bound's exact size (2000 or 2001 messages per poll) is not "
+        "asserted; test_a_flood_of_telemetry_is_read_in_bounded_batches_and_still_serviced checks"
+        " that a flood is read in bounded batches and serviced between them",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ_on__mutmut_82":
+        "equivalent: pymavlink hands the 72 distances over as a list of Python ints, which numpy "
+        "stores as int64 without a dtype too",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ_on__mutmut_84":
+        "equivalent: pymavlink hands the 72 distances over as a list of Python ints, which numpy "
+        "stores as int64 without a dtype too",
+    "bambi_fw.companion.vehicle.xǁVehicleLinkǁ_on__mutmut_107":
+        "equivalent: the COMMAND_ACK loop is the last statement _on runs for that message, so "
+        "return and break end the same way",
+    "bambi_fw.companion.trigger.x_validate_trigger__mutmut_177":
+        "not killed (open): to_ned's altitude default (0 m) moves the horizontal position by "
+        "about alt * distance / R (0.4 m at 5 km and 500 m AMSL); the range tests are not placed "
+        "within that of max_range_m",
+    "bambi_fw.companion.trigger.x_validate_trigger__mutmut_189":
+        "not killed (open): the range check at exact float equality (a horizontal distance of "
+        "exactly max_range_m from pyproj) is not reachable by a hand-made coordinate; the bound "
+        "is tested 1 mm inside and outside",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁ__init____mutmut_8":
+        "equivalent: start() sets tau_s and _tries before the first state that reads them",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁ__init____mutmut_9":
+        "equivalent: start() sets tau_s and _tries before the first state that reads them",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁ__init____mutmut_10":
+        "equivalent: _t_state is read only in PUBLISHING_FIRST_POINTS / WAITING_FOR_MODE_CHANGE /"
+        " HOVERING, each entered through _go, which sets it",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁ__init____mutmut_11":
+        "equivalent: _t_state is read only in PUBLISHING_FIRST_POINTS / WAITING_FOR_MODE_CHANGE /"
+        " HOVERING, each entered through _go, which sets it",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁ__init____mutmut_13":
+        "equivalent: start() sets tau_s and _tries before the first state that reads them",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁ__init____mutmut_14":
+        "equivalent: start() sets tau_s and _tries before the first state that reads them",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁ__init____mutmut_15":
+        "equivalent: _hover_here sets the hover position, yaw and resume flag before HOVERING "
+        "reads them",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁ__init____mutmut_16":
+        "equivalent: _hover_here sets the hover position, yaw and resume flag before HOVERING "
+        "reads them",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁ__init____mutmut_17":
+        "equivalent: _hover_here sets the hover position, yaw and resume flag before HOVERING "
+        "reads them",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁ__init____mutmut_18":
+        "equivalent: _hover_here sets the hover position, yaw and resume flag before HOVERING "
+        "reads them",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁ__init____mutmut_19":
+        "equivalent: _hover_here sets the hover position, yaw and resume flag before HOVERING "
+        "reads them",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁtick__mutmut_4":
+        "equivalent: on the first tick _t_last is NaN and max(0.0, t - NaN) is 0.0, the same dt",
+    "bambi_fw.companion.flight_controller.xǁFlightControllerǁtick__mutmut_6":
+        "equivalent: the first tick of a flight controller is always in READY (a new one starts "
+        "there and FLYING is two transitions and ticks away), where dt is not used",
+    "bambi_fw.companion.mission_controller.xǁMcConfigǁ__post_init____mutmut_51":
+        "equivalent: a valid spec has one colon (no state name has one, the kind is raise or "
+        "kill), where partition and rpartition split alike; with two or more both leave an "
+        "invalid kind or state",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_6":
+        "equivalent: the trigger and its sender are read only after a start set both "
+        "(_retransmission compares them first with an accepted trigger, which neither None nor ''"
+        " equals)",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_7":
+        "equivalent: the trigger and its sender are read only after a start set both "
+        "(_retransmission compares them first with an accepted trigger, which neither None nor ''"
+        " equals)",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_8":
+        "equivalent: _t_state and _fs_t_req are set by _go / enter_failsafe / _failsafe_land "
+        "before any state that reads them (INIT and READY do not)",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_9":
+        "equivalent: _t_state and _fs_t_req are set by _go / enter_failsafe / _failsafe_land "
+        "before any state that reads them (INIT and READY do not)",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_11":
+        "equivalent: the start sets _arm_tries (on_trigger) and the take-off _upload_tries before"
+        " ARMING / CHANGING_TO_AUTO_MODE read them",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_12":
+        "equivalent: the start sets _arm_tries (on_trigger) and the take-off _upload_tries before"
+        " ARMING / CHANGING_TO_AUTO_MODE read them",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_13":
+        "equivalent: the start sets _arm_tries (on_trigger) and the take-off _upload_tries before"
+        " ARMING / CHANGING_TO_AUTO_MODE read them",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_14":
+        "equivalent: the start sets _arm_tries (on_trigger) and the take-off _upload_tries before"
+        " ARMING / CHANGING_TO_AUTO_MODE read them",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_15":
+        "equivalent: MissionController.home is written by _plan and read nowhere",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_16":
+        "equivalent: the trajectory is read only after _trajectory assigned it",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_27":
+        "equivalent: the flag is only tested for truth, and None is false as False is",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_37":
+        "equivalent: the flag is only tested for truth, and None is false as False is",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_40":
+        "equivalent: _t_state and _fs_t_req are set by _go / enter_failsafe / _failsafe_land "
+        "before any state that reads them (INIT and READY do not)",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_45":
+        "equivalent: the flag is only tested for truth, and None is false as False is",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ__init____mutmut_53":
+        "equivalent: the flag is only tested for truth, and None is false as False is",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁenter_failsafe__mutmut_25":
+        "equivalent: with the vehicle already in LAND nothing reads _cmd before a new start "
+        "resets it (FAILSAFE_LAND's tick asks for LAND without looking at the last command)",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ_inject__mutmut_6":
+        "equivalent: a valid spec has one colon (no state name has one, the kind is raise or "
+        "kill), where partition and rpartition split alike; with two or more both leave an "
+        "invalid kind or state",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ_tick__mutmut_115":
+        "equivalent: the branch runs only when the mode is neither AUTO.MISSION nor None, so the "
+        "'?' fallback is never taken",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ_tick__mutmut_145":
+        "equivalent: LANDING follows COVERAGE_FLIGHT (entry -2) or TAKING_OFF, which follows "
+        "ARMING and READY, and COVERAGE_FLIGHT never goes to READY directly; COVERAGE_FLIGHT is "
+        "never exactly five entries back",
+    "bambi_fw.companion.mission_controller.xǁMissionControllerǁ_trajectory__mutmut_26":
+        "killed in effect (timeout): home's longitude as its latitude puts home about 3,900 km "
+        "south and the trajectory generation there does not end within mutmut's timeout",
+    "bambi_fw.companion.mission_controller.x_run_companion__mutmut_16":
+        "equivalent: the first autopilot time is 0.0 (VehicleState), which differs from None, +1,"
+        " -1 and -2 alike: the loop ticks at once in each case",
+    "bambi_fw.companion.mission_controller.x_run_companion__mutmut_17":
+        "equivalent: the first autopilot time is 0.0 (VehicleState), which differs from None, +1,"
+        " -1 and -2 alike: the loop ticks at once in each case",
+    "bambi_fw.companion.mission_controller.x_run_companion__mutmut_18":
+        "equivalent: the first autopilot time is 0.0 (VehicleState), which differs from None, +1,"
+        " -1 and -2 alike: the loop ticks at once in each case",
+    "bambi_fw.companion.mission_controller.x_run_companion__mutmut_19":
+        "equivalent: a step request is an int, which differs from None and '' alike",
+    "bambi_fw.companion.mission_controller.x_run_companion__mutmut_25":
+        "equivalent: < and <= on the wall-clock bound differ only at the same nanosecond",
 }

@@ -256,3 +256,16 @@ def test_a_landing_after_an_aborted_take_off_is_not_a_completed_mission() -> Non
     _step(mc, link)
     assert mc.state is McState.READY and mc.missions_completed == 1
     assert link.texts[-1] == "BB_READY-on ground"
+
+
+def test_completed_missions_add_up() -> None:
+    mc, link = _covering()
+    for k in (1, 2, 3):
+        mc.fc.state = FcState.REACHED_HOME
+        _step(mc, link)
+        _landed(link)
+        _step(mc, link)
+        assert mc.state is McState.READY and mc.missions_completed == k
+        # the next mission, straight to its coverage flight
+        link.state.landed_state, link.state.armed = 2, True
+        mc._go(McState.COVERAGE_FLIGHT)

@@ -55,7 +55,7 @@ def test_a_restarted_companion_finding_the_vehicle_in_the_air_holds_it_at_once()
     # WHEN it ticks once
     mc.tick()
     # THEN it says why, asks AUTO.LOITER and holds (FAILSAFE_HOLD), without waiting for home
-    assert "BB vehicle armed/in air at start: failsafe" in link.texts
+    assert (M.MAV_SEVERITY_CRITICAL, "BB vehicle armed/in air at start: failsafe") in zip(link.severities, link.texts)
     assert mc.state is McState.FAILSAFE_HOLD and mc.failsafes == 1
     assert link.modes_requested() == [pm.LOITER]
     assert link.texts[-1] == "BB_FAILSAFE_HOLD-restart in air"

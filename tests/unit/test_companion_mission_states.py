@@ -7,8 +7,6 @@ completed mission. Each step is what the autopilot did, set by the test.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import pytest
 
 from bambi_fw.companion.flight_controller import FcState
@@ -22,21 +20,10 @@ M = dialect()
 TAKEOFF_M = 10.0  #: Trigger()'s param2
 
 
-@dataclass
-class Link(FakeLink):
-    """FakeLink that also keeps (severity, text) of each STATUSTEXT."""
-
-    said: list[tuple[int, str]] = field(default_factory=list)
-
-    def statustext(self, severity: int, text: str) -> None:
-        super().statustext(severity, text)
-        self.said.append((int(severity), text))
-
-
-def _taking_off(cfg: McConfig | None = None) -> tuple[MissionController, Link]:
+def _taking_off(cfg: McConfig | None = None) -> tuple[MissionController, FakeLink]:
     """A companion whose start was accepted and whose vehicle armed: TAKING_OFF, the take-off
     command the last one sent."""
-    link = Link()
+    link = FakeLink()
     _on_ground(link)
     mc = MissionController(link, cfg or McConfig(auto_mode_delay_s=1.0))  # type: ignore[arg-type]
     mc.tick()
@@ -49,7 +36,7 @@ def _taking_off(cfg: McConfig | None = None) -> tuple[MissionController, Link]:
     return mc, link
 
 
-def _climbed(mc: MissionController, link: Link) -> None:
+def _climbed(mc: MissionController, link: FakeLink) -> None:
     link.state.landed_state, link.state.rel_alt_m = 2, TAKEOFF_M
     _step(mc, link)
     assert mc.state is McState.CHANGING_TO_AUTO_MODE
@@ -122,7 +109,7 @@ def test_auto_mission_is_asked_auto_mode_delay_s_after_the_upload_is_accepted() 
     assert link.state.mission_reached == -1, "the stale MISSION_ITEM_REACHED is forgotten"
 
 
-def _starting_photo(mc: MissionController, link: Link) -> None:
+def _starting_photo(mc: MissionController, link: FakeLink) -> None:
     _climbed(mc, link)
     link.upload_result = M.MAV_MISSION_ACCEPTED
     _step(mc, link, dt=1.0, n=2)
@@ -190,7 +177,7 @@ def test_no_mode_known_on_the_way_is_not_leaving() -> None:
 
 # ---- the coverage flight and its end -----------------------------------------------------------------
 
-def _covering() -> tuple[MissionController, Link]:
+def _covering() -> tuple[MissionController, FakeLink]:
     """In COVERAGE_FLIGHT (entered through its transition, so the history holds it)."""
     mc, link = _taking_off()
     link.state.landed_state, link.state.rel_alt_m = 2, TAKEOFF_M
@@ -199,7 +186,7 @@ def _covering() -> tuple[MissionController, Link]:
     return mc, link
 
 
-def _landed(link: Link) -> None:
+def _landed(link: FakeLink) -> None:
     link.state.landed_state, link.state.armed = 1, False
 
 

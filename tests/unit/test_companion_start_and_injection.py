@@ -7,7 +7,6 @@ the multi-process fault tests drive), GIVEN/WHEN/THEN, counted on what was sent.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import pytest
 
@@ -21,19 +20,8 @@ from .test_companion_state_machines import FakeLink, Trigger, _on_ground, _send,
 M = dialect()
 
 
-@dataclass
-class SeverityLink(FakeLink):
-    """FakeLink that also keeps each STATUSTEXT's severity."""
-
-    severities: list[int] = field(default_factory=list)
-
-    def statustext(self, severity: int, text: str) -> None:
-        super().statustext(severity, text)
-        self.severities.append(int(severity))
-
-
-def _companion(cfg: McConfig | None = None, restarted: str | None = None) -> tuple[MissionController, SeverityLink]:
-    link = SeverityLink()
+def _companion(cfg: McConfig | None = None, restarted: str | None = None) -> tuple[MissionController, FakeLink]:
+    link = FakeLink()
     _on_ground(link)
     mc = MissionController(link, cfg or McConfig())  # type: ignore[arg-type]
     mc.restart_reason = restarted
@@ -55,7 +43,7 @@ def test_a_restarted_companion_finding_the_vehicle_in_the_air_holds_it_at_once()
     # WHEN it ticks once
     mc.tick()
     # THEN it says why, asks AUTO.LOITER and holds (FAILSAFE_HOLD), without waiting for home
-    assert (M.MAV_SEVERITY_CRITICAL, "BB vehicle armed/in air at start: failsafe") in zip(link.severities, link.texts)
+    assert (M.MAV_SEVERITY_CRITICAL, "BB vehicle armed/in air at start: failsafe") in link.said
     assert mc.state is McState.FAILSAFE_HOLD and mc.failsafes == 1
     assert link.modes_requested() == [pm.LOITER]
     assert link.texts[-1] == "BB_FAILSAFE_HOLD-restart in air"
@@ -98,7 +86,7 @@ def test_a_first_start_leaves_a_vehicle_flown_by_the_pilot_alone_and_says_so_onc
     # THEN it commands nothing, stays in INIT and warns the ground station exactly once
     assert mc.state is McState.INIT and link.commands == [] and mc.failsafes == 0
     assert link.texts == ["BB waiting: vehicle armed or in air"]
-    assert link.severities == [M.MAV_SEVERITY_WARNING]
+    assert [sev for sev, _ in link.said] == [M.MAV_SEVERITY_WARNING]
     # WHEN the pilot lands and disarms THEN it is READY
     link.state.armed, link.state.landed_state = False, 1
     _step(mc, link)
@@ -147,7 +135,7 @@ def test_a_restarted_companion_tells_why_once_the_vehicle_is_heard() -> None:
     # WHEN the first HEARTBEAT arrives THEN one CRITICAL notice naming the cause, then READY
     link.state.heartbeat_wall = 0.0
     _step(mc, link, n=5)
-    notices = [(s, t) for s, t in zip(link.severities, link.texts) if "restarted" in t]
+    notices = [(s, t) for s, t in link.said if "restarted" in t]
     assert notices == [(M.MAV_SEVERITY_CRITICAL, "BB companion restarted: exit 9 (2)")]
     assert mc.state is McState.READY and mc.status()["restarted"] == "exit 9 (2)"
 
@@ -279,10 +267,10 @@ def test_obstacle_data_older_than_obstacle_stale_s_in_flight_is_one_warning_per_
     at(10.5, 9.5)
     at(11.0, 9.5)
     assert mc.stale_obstacle_events == 1
-    assert list(zip(link.severities, link.texts)) == [(M.MAV_SEVERITY_WARNING, "BB obstacle data stale > 0.5 s")]
+    assert link.said == [(M.MAV_SEVERITY_WARNING, "BB obstacle data stale > 0.5 s")]
     # WHEN data comes back THEN "back" (INFO); a second outage is a second event
     at(11.02, 11.0)
-    assert link.texts[-1] == "BB obstacle data back" and link.severities[-1] == M.MAV_SEVERITY_INFO
+    assert link.texts[-1] == "BB obstacle data back" and link.said[-1][0] == M.MAV_SEVERITY_INFO
     at(11.6, 11.0)
     assert mc.stale_obstacle_events == 2 and mc.status()["stale_obstacle_events"] == 2
     assert mc.state is state
@@ -312,7 +300,7 @@ def test_data_back_after_landing_is_not_announced() -> None:
 
 
 def test_a_new_controller_is_a_first_start_with_nothing_counted() -> None:
-    link = SeverityLink()
+    link = FakeLink()
     mc = MissionController(link)  # type: ignore[arg-type]
     assert mc.restart_reason is None and not mc.restarted
     status = mc.status()
@@ -352,7 +340,7 @@ def test_a_start_too_far_from_home_is_denied_with_a_warning() -> None:
     mc.tick()
     # THEN DENIED naming the point (param3, its latitude, begins it), a WARNING, nothing started
     assert link.acks[-1] == (M.MAV_RESULT_DENIED, 3)
-    assert link.severities[-1] == M.MAV_SEVERITY_WARNING and link.texts[-1].startswith("BB denied")
+    assert link.said[-1][0] == M.MAV_SEVERITY_WARNING and link.texts[-1].startswith("BB denied")
     assert mc.state is McState.READY and mc.denied == 1
 
 

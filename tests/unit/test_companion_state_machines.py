@@ -63,6 +63,7 @@ class FakeLink:
     uploads: list[Any] = field(default_factory=list)
     sent_setpoints: list[tuple[Any, ...]] = field(default_factory=list)  #: (mask, pos, vel, acc, yaw)
     acked: list[Any] = field(default_factory=list)  #: the message each COMMAND_ACK answers
+    said: list[tuple[int, str]] = field(default_factory=list)  #: (severity, text) of each STATUSTEXT
 
     # -- what the controllers call --------------------------------------------------------
     def command(self, command: int, *params: float, tries: int = 3) -> Command:
@@ -88,6 +89,7 @@ class FakeLink:
 
     def statustext(self, severity: int, text: str) -> None:
         self.texts.append(text)
+        self.said.append((int(severity), text))
 
     def ack(self, msg: Any, result: int, result_param2: int = 0) -> None:
         self.acks_sent += 1

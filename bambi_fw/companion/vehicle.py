@@ -23,6 +23,8 @@ M = dialect()
 
 #: the component id the original's mavros bridge used, and so the 2720 target
 COMPANION_COMPONENT_ID = 240
+#: messages one VehicleLink.poll reads at most (a 50 Hz loop's worth of a flooding link)
+MAX_POLL_BATCH = 2000
 
 
 @dataclass
@@ -116,7 +118,10 @@ class VehicleLink:
 
     # -- I/O ---------------------------------------------------------------------------------------
     def poll(self, timeout_s: float = 0.005) -> int:
-        """Read waiting messages (blocking up to timeout_s for the first); returns how many."""
+        """Read waiting messages (blocking up to timeout_s for the first); returns how many.
+
+        At most :data:`MAX_POLL_BATCH` a call, so a flood of messages cannot hold the 50 Hz loop
+        (the rest is read on the next call)."""
         n = 0
         deadline = time.monotonic() + timeout_s
         while True:
@@ -125,7 +130,7 @@ class VehicleLink:
                 break
             n += 1
             self._on(msg)
-            if n > 2000:
+            if n >= MAX_POLL_BATCH:
                 break
         self._service()
         return n

@@ -690,9 +690,10 @@ EXPLAINED: dict[str, str] = {
         "(see mutmut_371)",
     # -- companion, the complete run of this round (re-run and applied one by one) ------------
     "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_3":
-        "not killed (open): MAVLINK20 is set before the link is made in every test process (the "
-        "test modules set it at import), so setdefault never stores the value; in a process "
-        "without it setdefault(key, None) would raise TypeError",
+        "killed by "
+        "test_companion_link_transport.py::test_the_link_sets_mavlink2_for_pymavlink_when_the_process_has_not "
+        "(the mutant applied to the file: setdefault(key, None) raises TypeError where MAVLINK20 "
+        "is unset)",
     "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_8":
         "equivalent: mavutil's own MAVLink object, which the source ids configure, is replaced on"
         " the next line by the dialect's MAVLink with the same ids; the link never uses mavutil's"
@@ -702,8 +703,9 @@ EXPLAINED: dict[str, str] = {
         " the next line by the dialect's MAVLink with the same ids; the link never uses mavutil's"
         " helpers that read source_system/source_component",
     "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_10":
-        "not killed (open): autoreconnect acts on TCP and serial links only; the tests (and SITL)"
-        " use UDP, where pymavlink ignores it",
+        "killed by "
+        "test_companion_link_transport.py::test_a_tcp_link_that_the_autopilot_drops_connects_again "
+        "(the mutant applied to the file)",
     "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_12":
         "equivalent: mavutil's own MAVLink object, which the source ids configure, is replaced on"
         " the next line by the dialect's MAVLink with the same ids; the link never uses mavutil's"
@@ -713,11 +715,13 @@ EXPLAINED: dict[str, str] = {
         " the next line by the dialect's MAVLink with the same ids; the link never uses mavutil's"
         " helpers that read source_system/source_component",
     "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_14":
-        "not killed (open): autoreconnect acts on TCP and serial links only; the tests (and SITL)"
-        " use UDP, where pymavlink ignores it",
+        "killed by "
+        "test_companion_link_transport.py::test_a_tcp_link_that_the_autopilot_drops_connects_again "
+        "(the mutant applied to the file)",
     "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_15":
-        "not killed (open): autoreconnect acts on TCP and serial links only; the tests (and SITL)"
-        " use UDP, where pymavlink ignores it",
+        "killed by "
+        "test_companion_link_transport.py::test_a_tcp_link_that_the_autopilot_drops_connects_again "
+        "(the mutant applied to the file)",
     "bambi_fw.companion.vehicle.xǁVehicleLinkǁ__init____mutmut_33":
         "equivalent: without initial_timestamp pymavlink's setup_signing computes the same one "
         "(10 us ticks since 2015-01-01 from time.time()) as signing_timestamp_now",
@@ -727,13 +731,14 @@ EXPLAINED: dict[str, str] = {
         "equivalent: without initial_timestamp pymavlink's setup_signing computes the same one "
         "(10 us ticks since 2015-01-01 from time.time()) as signing_timestamp_now",
     "bambi_fw.companion.vehicle.xǁVehicleLinkǁpoll__mutmut_26":
-        "not killed (open): the batch bound's exact size (2000 or 2001 messages per poll) is not "
-        "asserted; test_a_flood_of_telemetry_is_read_in_bounded_batches_and_still_serviced checks"
-        " that a flood is read in bounded batches and serviced between them",
+        "killed by "
+        "test_companion_link_transport.py::test_one_poll_reads_at_most_max_poll_batch_and_the_next_the_rest "
+        "(the bound is now MAX_POLL_BATCH = 2000, n >= MAX_POLL_BATCH; > and 2001 applied to the "
+        "file are killed)",
     "bambi_fw.companion.vehicle.xǁVehicleLinkǁpoll__mutmut_27":
-        "not killed (open): the batch bound's exact size (2000 or 2001 messages per poll) is not "
-        "asserted; test_a_flood_of_telemetry_is_read_in_bounded_batches_and_still_serviced checks"
-        " that a flood is read in bounded batches and serviced between them",
+        "killed by "
+        "test_companion_link_transport.py::test_one_poll_reads_at_most_max_poll_batch_and_the_next_the_rest "
+        "(see mutmut_26)",
     "bambi_fw.companion.vehicle.xǁVehicleLinkǁ_on__mutmut_82":
         "equivalent: pymavlink hands the 72 distances over as a list of Python ints, which numpy "
         "stores as int64 without a dtype too",
@@ -744,13 +749,13 @@ EXPLAINED: dict[str, str] = {
         "equivalent: the COMMAND_ACK loop is the last statement _on runs for that message, so "
         "return and break end the same way",
     "bambi_fw.companion.trigger.x_validate_trigger__mutmut_177":
-        "not killed (open): to_ned's altitude default (0 m) moves the horizontal position by "
-        "about alt * distance / R (0.4 m at 5 km and 500 m AMSL); the range tests are not placed "
-        "within that of max_range_m",
+        "killed by "
+        "test_companion_trigger_fields.py::test_the_range_is_measured_at_the_points_own_altitude "
+        "(the mutant applied to the file)",
     "bambi_fw.companion.trigger.x_validate_trigger__mutmut_189":
-        "not killed (open): the range check at exact float equality (a horizontal distance of "
-        "exactly max_range_m from pyproj) is not reachable by a hand-made coordinate; the bound "
-        "is tested 1 mm inside and outside",
+        "killed by "
+        "test_companion_trigger_fields.py::test_a_point_exactly_max_range_m_from_home_is_accepted "
+        "(the mutant applied to the file)",
     "bambi_fw.companion.flight_controller.xǁFlightControllerǁ__init____mutmut_8":
         "equivalent: start() sets tau_s and _tries before the first state that reads them",
     "bambi_fw.companion.flight_controller.xǁFlightControllerǁ__init____mutmut_9":

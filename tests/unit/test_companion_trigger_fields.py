@@ -7,8 +7,10 @@ altitude above ground, param7 the smallest footprint side.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import numpy as np
 import pytest
 
 from bambi_fw.companion.trigger import MissionTrigger
@@ -134,3 +136,53 @@ def test_the_orthophoto_point_is_at_most_max_range_m_from_home(azimuth_deg: floa
     with pytest.raises(TriggerError) as ei:
         validate_trigger(msg, TriggerLimits(), HOME3)
     assert (ei.value.param, ei.value.field, ei.value.value, ei.value.why) == (3, "ortho_lat_deg", lat, "5.06 km from home")
+
+
+def _horizontal_from_home_m(home: tuple[float, float, float], lat: float, lon: float, alt: float) -> float:
+    """Horizontal distance in home's tangent plane, from pyproj's ECEF and the ENU rotation
+    written out here (independent of bambi_fw.geo)."""
+    import numpy as np
+    import pyproj
+
+    to_ecef = pyproj.Transformer.from_crs("EPSG:4979", "EPSG:4978", always_xy=True)
+    p = np.array(to_ecef.transform(lon, lat, alt))
+    o = np.array(to_ecef.transform(home[1], home[0], home[2]))
+    la, lo = np.radians(home[0]), np.radians(home[1])
+    east = np.array([-np.sin(lo), np.cos(lo), 0.0])
+    north = np.array([-np.sin(la) * np.cos(lo), -np.sin(la) * np.sin(lo), np.cos(la)])
+    return float(np.hypot(east @ (p - o), north @ (p - o)))
+
+
+def test_a_point_exactly_max_range_m_from_home_is_accepted() -> None:
+    from bambi_fw.geo import LocalTangentPlane
+    import pyproj
+
+    lon, lat, _ = pyproj.Geod(ellps="WGS84").fwd(HOME3[1], HOME3[0], 37.0, 3210.0)
+    alt = HOME3[2] + 20.0
+    ned = LocalTangentPlane(*HOME3).to_ned(lat, lon, alt)[0]
+    dist = math.hypot(float(ned[0]), float(ned[1]))  # as the check computes it
+    assert dist == pytest.approx(_horizontal_from_home_m(HOME3, lat, lon, alt), abs=0.01)
+    msg = _msg(param3=lat, param4=lon, param5=alt)
+    assert validate_trigger(msg, TriggerLimits(max_range_m=dist), HOME3).ortho_lat_deg == lat
+    with pytest.raises(TriggerError):
+        validate_trigger(msg, TriggerLimits(max_range_m=float(np.nextafter(dist, 0.0))), HOME3)
+
+
+def test_the_range_is_measured_at_the_points_own_altitude() -> None:
+    """Seen from home, a point's local vertical is tilted by its distance over the earth's
+    radius, so at 1.5 km above the ellipsoid the same latitude/longitude 4 km away lies about
+    1.5 km * 4 km / 6371 km = 0.94 m farther out than at sea level: a limit between the two
+    refuses the point."""
+    import pyproj
+
+    home = (46.45, 11.49, 1480.0)
+    lon, lat, _ = pyproj.Geod(ellps="WGS84").fwd(home[1], home[0], 90.0, 4000.0)
+    alt = home[2] + 20.0
+    d_alt = _horizontal_from_home_m(home, lat, lon, alt)
+    d_sea = _horizontal_from_home_m(home, lat, lon, 0.0)
+    assert d_alt - d_sea == pytest.approx(alt * 4000.0 / 6371e3, rel=0.05)
+    msg = _msg(param3=lat, param4=lon, param5=alt)
+    with pytest.raises(TriggerError) as ei:
+        validate_trigger(msg, TriggerLimits(max_range_m=(d_alt + d_sea) / 2.0), home)
+    assert (ei.value.param, ei.value.field) == (3, "ortho_lat_deg")
+    assert validate_trigger(msg, TriggerLimits(max_range_m=d_alt + 0.01), home).start

@@ -57,8 +57,13 @@ PYTHON_TESTS: list[str] = [
 #: left out of the selection: the instruction-count bench reads the objects of the installed
 #: build (not mutmut's copy), and tests no module mutated here
 PYTHON_TESTS_IGNORED: list[str] = ["tests/unit/test_bench.py"]
-#: (none deselected besides)
-PYTHON_TESTS_DESELECTED: list[str] = []
+#: deselected: a warning's stacklevel counts frames, and mutmut's trampoline adds one between
+#: the caller and the warning, so the test that the warning points at the caller fails
+#: unmutated under mutmut (a mutant of that stacklevel then survives; it is applied to the
+#: file and this test run outside mutmut)
+PYTHON_TESTS_DESELECTED: list[str] = [
+    "tests/unit/test_campaign_shards.py::test_the_damaged_shard_warning_points_at_the_caller",
+]
 
 #: environment of every mutation run: the differential at 20,000 messages per case instead
 #: of 100,000 (it then still checks every status path; the full size is `make test`'s)

@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from bambi_fw.geo import wrap_pi
 from bambi_fw.trajectory.errors import TrajectoryInputError
-from bambi_fw.trajectory.geometry import KIND_BLEND, KIND_LINE, KIND_STOP, build_pieces
+from bambi_fw.trajectory.geometry import KIND_BLEND, KIND_LINE, KIND_STOP, Pieces, build_pieces, is_vertical
 from bambi_fw.trajectory.profile import Zones, build_profile, plateau_speeds
 from bambi_fw.trajectory.types import Trajectory, check_path, check_positive
 
@@ -87,7 +87,8 @@ def generate_feasible(
         by_jerk = math.sqrt(4.0 * v_max**3 * theta * math.sqrt(1.0 + theta**2) / j_max)
         return 1.01 * max(by_acc, by_jerk)
 
-    pieces = build_pieces(path, math.radians(stop_angle_deg), blend_length)
+    pieces = build_pieces(path, math.radians(stop_angle_deg), blend_length,
+                          stop_next_to_vertical=yaw_mode == "travel")
     kind = pieces.kind
     blend = kind == KIND_BLEND
     cap = np.where(kind == KIND_STOP, 0.0, v_max)
@@ -104,7 +105,8 @@ def generate_feasible(
     turn_at: dict[int, tuple[float, float]] = {}
     if yaw_mode == "travel":
         for k in stop_idx[1:-1] if len(stop_idx) > 2 else []:
-            psi_in = _heading(pieces.e1[k - 1])
+            # after a vertical leg the yaw still holds the last horizontal heading: turn from it
+            psi_in = _arrival_heading(pieces, int(k))
             psi_out = _heading(pieces.e1[k])
             if psi_in is None or psi_out is None:
                 continue
@@ -184,9 +186,21 @@ def generate_feasible(
 
 
 def _heading(v: FloatArray) -> float | None:
-    if math.hypot(float(v[0]), float(v[1])) < 1e-9:
+    """NED heading of a direction, radians clockwise from north; None when it is vertical."""
+    if is_vertical(v):
         return None
     return math.atan2(float(v[1]), float(v[0]))
+
+
+def _arrival_heading(pieces: Pieces, k: int) -> float | None:
+    """The heading held on arriving at piece ``k``: that of the last line before it that has
+    one (a blend ends on its outgoing line's heading; a vertical line has none)."""
+    for i in range(k - 1, -1, -1):
+        if pieces.kind[i] == KIND_LINE:
+            h = _heading(pieces.e1[i])
+            if h is not None:
+                return h
+    return None
 
 
 def _yaw_along_tangent(tan: FloatArray, curv: FloatArray, sd: FloatArray) -> tuple[FloatArray, FloatArray]:

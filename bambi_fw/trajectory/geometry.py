@@ -28,6 +28,16 @@ KIND_BLEND = 1
 KIND_STOP = 2
 
 
+#: a direction (unit vector or leg, NED) whose horizontal part is shorter than this has no
+#: heading: it is vertical
+VERTICAL_M = 1e-9
+
+
+def is_vertical(d_ned: FloatArray) -> bool:
+    """True when ``d_ned`` has no horizontal part to take a heading from (see VERTICAL_M)."""
+    return math.hypot(float(d_ned[0]), float(d_ned[1])) < VERTICAL_M
+
+
 def _clothoid_xy(sigma: FloatArray, k1: float) -> tuple[FloatArray, FloatArray]:
     """Plane coordinates of a clothoid from the origin, heading +x, curvature k1*sigma (left)."""
     scale = math.sqrt(math.pi / k1)
@@ -139,6 +149,7 @@ def build_pieces(
     path: FloatArray,
     stop_angle_rad: float,
     blend_length_m: Callable[[float], float],
+    stop_next_to_vertical: bool = False,
 ) -> Pieces:
     """Turn a deduplicated (N, 3) polyline into lines, blends and stops.
 
@@ -146,6 +157,9 @@ def build_pieces(
         path: (N, 3) polyline without repeated points, metres.
         stop_angle_rad: vertices turning by at least this angle become stops.
         blend_length_m: desired blend length for a turn angle (before it is shortened to fit).
+        stop_next_to_vertical: vertices next to a vertical segment (horizontal extent below
+            VERTICAL_M) become stops too: a vertical leg has no heading, so a yaw that follows
+            the travel direction can only turn to the next leg's at rest.
     """
     seg = np.diff(path, axis=0)
     seg_len = np.linalg.norm(seg, axis=1)
@@ -163,7 +177,8 @@ def build_pieces(
     for v in range(1, nv - 1):
         cosang = float(np.clip(np.dot(u[v - 1], u[v]), -1.0, 1.0))
         theta_v[v] = math.acos(cosang)
-        kind_v[v] = KIND_STOP if theta_v[v] >= stop_angle_rad else KIND_BLEND
+        vertical = stop_next_to_vertical and (is_vertical(u[v - 1]) or is_vertical(u[v]))
+        kind_v[v] = KIND_STOP if theta_v[v] >= stop_angle_rad or vertical else KIND_BLEND
     # Tangent length of each blend, limited to half of each adjacent segment.
     tlen = np.zeros(nv)
     blen = np.zeros(nv)

@@ -865,4 +865,99 @@ EXPLAINED: dict[str, str] = {
         "equivalent: a step request is an int, which differs from None and '' alike",
     "bambi_fw.companion.mission_controller.x_run_companion__mutmut_25":
         "equivalent: < and <= on the wall-clock bound differ only at the same nanosecond",
+    # -- campaign, the run of this round (after the tqdm lock fix; applied one by one) -------
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_2":
+        "killed by test_campaign_bookkeeping_edges.py::test_the_default_cluster_has_two_workers "
+        "(the mutant applied to the file)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_17":
+        "equivalent: write_manifest adds extra only when it is truthy, and None and \"\" are both "
+        "false",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_45":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_a_directory_repair_cannot_fix_is_refused_naming_it "
+        "(applied to the file)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_106":
+        "not killed (open): tqdm's rate smoothing changes only the rate the bar displays; its "
+        "description, counts, unit and collision counts are checked "
+        "(test_defaults_chunk_20_shards_of_500_and_a_progress_bar)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_110":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_without_progress_a_campaign_writes_nothing_on_stderr "
+        "(applied to the file)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_111":
+        "not killed (open): tqdm's rate smoothing (see mutmut_106)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_114":
+        "not killed (open): tqdm's rate smoothing (see mutmut_106)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_133":
+        "not killed (open): whether setting the collision postfix redraws the bar at once; the "
+        "postfix's content is checked (see mutmut_106)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_135":
+        "not killed (open): the postfix redraw (see mutmut_133)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_136":
+        "not killed (open): the postfix redraw (see mutmut_133)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_157":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_a_clock_that_does_not_advance_gives_no_rate_rather_than_a_division_by_zero "
+        "(applied to the file)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_193":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_a_clock_that_does_not_advance_gives_no_rate_rather_than_a_division_by_zero "
+        "(applied to the file)",
+    "bambi_fw.campaign.driver.x_run_campaign__mutmut_195":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_a_clock_that_does_not_advance_gives_no_rate_rather_than_a_division_by_zero "
+        "(applied to the file)",
+    "bambi_fw.campaign.shards.x_sha256__mutmut_7":
+        "killed in effect (timeout): with None as the sentinel, iter() never stops on the empty "
+        "read at the end of the file",
+    "bambi_fw.campaign.shards.x_write_shard__mutmut_21":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_a_missing_shards_number_stays_reserved "
+        "(applied to the file)",
+    "bambi_fw.campaign.shards.x_repair__mutmut_28":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_repair_of_orphans_under_a_manifest_without_its_lists "
+        "(applied to the file)",
+    "bambi_fw.campaign.shards.x_repair__mutmut_30":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_repair_of_orphans_under_a_manifest_without_its_lists "
+        "(applied to the file)",
+    "bambi_fw.campaign.shards.x_repair__mutmut_69":
+        "equivalent: the ValueError's message is never shown: it is caught at once and the log "
+        "and the manifest name only its type",
+    "bambi_fw.campaign.shards.x_repair__mutmut_81":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_repair_of_orphans_under_a_manifest_without_its_lists "
+        "(applied to the file)",
+    "bambi_fw.campaign.shards.x_repair__mutmut_83":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_repair_of_orphans_under_a_manifest_without_its_lists "
+        "(applied to the file)",
+    "bambi_fw.campaign.shards.x_read_records__mutmut_10":
+        "killed outside mutmut's reach by "
+        "test_campaign_shards.py::test_the_damaged_shard_warning_points_at_the_caller "
+        "(deselected under mutmut, whose trampoline adds a frame; the mutant applied to the "
+        "file)",
+    "bambi_fw.campaign.shards.x_read_records__mutmut_13":
+        "killed outside mutmut's reach (see mutmut_10)",
+    "bambi_fw.campaign.shards.x_damaged_record__mutmut_8":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_damaged_record_for_a_profile_or_an_entry_a_shard_does_not_describe "
+        "(applied to the file)",
+    "bambi_fw.campaign.shards.x_damaged_record__mutmut_10":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_damaged_record_for_a_profile_or_an_entry_a_shard_does_not_describe "
+        "(applied to the file)",
+    "bambi_fw.campaign.shards.x_damaged_record__mutmut_16":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_damaged_record_for_a_profile_or_an_entry_a_shard_does_not_describe "
+        "(applied to the file)",
+    "bambi_fw.campaign.shards.x_damaged_record__mutmut_34":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_damaged_record_for_a_profile_or_an_entry_a_shard_does_not_describe "
+        "(applied to the file)",
+    "bambi_fw.campaign.shards.x_damaged_record__mutmut_36":
+        "killed by "
+        "test_campaign_bookkeeping_edges.py::test_damaged_record_for_a_profile_or_an_entry_a_shard_does_not_describe "
+        "(applied to the file)",
 }

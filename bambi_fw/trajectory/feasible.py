@@ -157,10 +157,8 @@ def generate_feasible(
             x = (t[inside] - t0) / dur
             yaw[inside] = wrap_pi(psi_in + d * (3 * x**2 - 2 * x**3))
             yaw_rate[inside] = d * (6 * x - 6 * x**2) / dur
-            # Until the rest begins the vehicle still faces the incoming leg.
-            before = (zone == k) & (t < t0)
-            yaw[before] = psi_in
-            yaw_rate[before] = 0.0
+            # (Until the rest begins the vehicle brakes on the incoming line, whose tangent
+            # already gives psi_in: the stop's zone holds only this rest.)
     return Trajectory(
         t_s=t,
         pos_ned=pos,

@@ -155,7 +155,7 @@ def test_in_travel_mode_a_blend_is_slowed_to_the_yaw_rate_limit() -> None:
     tr = generate_feasible(path, V, A, J, yaw_rate_max_rad_s=rate_max)
     mid = np.argmin(np.linalg.norm(tr.pos_ned - path[1], axis=1))
     assert np.linalg.norm(tr.vel_ned[mid]) == pytest.approx(v_yaw, rel=1e-6)
-    assert np.max(np.abs(tr.yaw_rate_rad_s)) <= rate_max * (1 + 1e-6)
+    assert np.max(np.abs(tr.yaw_rate_rad_s)) <= rate_max           # the cap sits a hair below
     const = generate_feasible(path, V, A, J, yaw_mode="constant", yaw_rate_max_rad_s=rate_max)
     mid = np.argmin(np.linalg.norm(const.pos_ned - path[1], axis=1))
     assert np.linalg.norm(const.vel_ned[mid]) == pytest.approx(V, rel=1e-6)
@@ -200,3 +200,51 @@ def test_stop_angle_range(angle: float, ok: bool) -> None:
 def test_the_yaw_rate_limit_must_be_positive_and_is_named(rate: float) -> None:
     with pytest.raises(TrajectoryInputError, match="^yaw_rate_max_rad_s="):
         generate_feasible(NORTH_THEN_EAST, V, A, J, yaw_rate_max_rad_s=rate)
+
+
+@pytest.mark.parametrize("turn_deg", [30.0, 45.0])
+def test_small_turns_at_stops_are_turned_at_rest_too(turn_deg: float) -> None:
+    # turns below one radian, with dwells below one second at 60 deg/s (30 deg: 0.75 s)
+    th = math.radians(turn_deg)
+    path = _ned((0, 0, -10), (20, 0, -10), (20 + 20 * math.cos(th), 20 * math.sin(th), -10))
+    tr = generate_feasible(path, V, A, J, stop_angle_deg=turn_deg - 10.0)
+    rate_max = math.radians(60.0)
+    assert tr.info["stops"] == 1
+    yaw = np.unwrap(tr.yaw_rad)
+    assert np.max(np.abs(np.diff(yaw))) <= rate_max / F * (1 + 1e-6)
+    assert yaw[-1] == pytest.approx(th)
+    assert np.max(tr.yaw_rate_rad_s) == pytest.approx(rate_max, rel=5e-3)
+
+
+def test_after_a_blend_and_a_climb_the_turn_starts_from_the_blends_outgoing_heading() -> None:
+    # north, a 45 deg blend to north-east, a climb, then east: the turn at the top of the climb
+    # goes from north-east (held through the climb), not from north (the blend's entry)
+    path = _ned((0, 0, -10), (20, 0, -10), (40, 20, -10), (40, 20, -15), (40, 40, -15))
+    tr = generate_feasible(path, V, A, J)
+    yaw = np.unwrap(tr.yaw_rad)
+    assert np.max(np.abs(np.diff(yaw))) <= math.radians(60.0) / F * (1 + 1e-6)
+    top = _at_rest_on(tr, path[3])
+    assert yaw[top][0] == pytest.approx(math.pi / 4, abs=math.radians(60.0) / F)
+    assert yaw[-1] == pytest.approx(math.pi / 2)
+
+
+def test_the_speed_never_exceeds_v_max_not_even_by_rounding() -> None:
+    theta = math.radians(60.0)
+    path = _ned((0, 0, -10), (60, 0, -10), (60 + 60 * math.cos(theta), 60 * math.sin(theta), -10))
+    tr = generate_feasible(path, V, A, J)
+    assert tr.max_speed_m_s <= V                       # caps sit a hair below the limits
+
+
+def test_a_sharp_jerk_limited_blend_is_sized_by_its_jerk_term() -> None:
+    # 100 deg: sqrt(1 + theta^2) = 2.01 (theta^3 would give 2.51): the blend length and so
+    # the point where the path leaves the incoming line depend on it
+    theta = math.radians(100.0)
+    j_max = 0.5
+    L = 1.01 * max(2.0 * theta * V**2 / A, math.sqrt(4.0 * V**3 * theta * math.sqrt(1.0 + theta**2) / j_max))
+    assert L == pytest.approx(1.01 * math.sqrt(4.0 * V**3 * theta * math.sqrt(1.0 + theta**2) / j_max))
+    leg = 80.0
+    path = _ned((0, 0, -10), (leg, 0, -10), (leg + leg * math.cos(theta), leg * math.sin(theta), -10))
+    tr = generate_feasible(path, V, A, j_max)
+    assert tr.info["blends"] == 1
+    off = np.nonzero(tr.pos_ned[:, 1] > 0.0)[0][0]
+    assert leg - tr.pos_ned[off, 0] == pytest.approx(_tangent_length(theta, L), abs=V / F + 1e-3)

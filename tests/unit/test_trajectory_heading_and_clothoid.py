@@ -112,3 +112,10 @@ def test_heading_of_a_leg(v: tuple[float, float, float], deg: float) -> None:
 @pytest.mark.parametrize("v", [(0.0, 0.0, -10.0), (9e-10, 0.0, 3.0), (0.0, -9e-10, 0.0)])
 def test_a_vertical_leg_has_no_heading(v: tuple[float, float, float]) -> None:
     assert _heading(np.array(v)) is None
+
+
+def test_tangents_all_below_the_heading_bound_face_north() -> None:
+    # horizontal parts of 1.4e-7 (h2 = 2e-14 < 1e-12): no heading anywhere, not a 45 deg one
+    tan = np.tile([1e-7, 1e-7, -1.0], (3, 1))
+    yaw, rate = _yaw_along_tangent(tan, np.ones_like(tan), np.ones(3))
+    assert yaw.shape == (3,) and np.all(yaw == 0.0) and np.all(rate == 0.0)

@@ -180,3 +180,10 @@ def test_a_heading_from_the_first_sample_is_held_after_it() -> None:
     vel = np.array([[1.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
     yaw, _ = yaw_from_velocity(vel, np.zeros_like(vel))
     np.testing.assert_allclose(yaw, [math.pi / 4] * 3)
+
+
+def test_velocities_all_below_the_hold_speed_face_north() -> None:
+    # below the hold speed but not zero: no heading is taken from them (not 90 deg here)
+    vel = np.tile([0.0, 1e-7, 0.0], (4, 1))
+    yaw, rate = yaw_from_velocity(vel, np.ones_like(vel))
+    assert yaw.shape == (4,) and np.all(yaw == 0.0) and np.all(rate == 0.0)

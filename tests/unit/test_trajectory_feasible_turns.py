@@ -248,3 +248,27 @@ def test_a_sharp_jerk_limited_blend_is_sized_by_its_jerk_term() -> None:
     assert tr.info["blends"] == 1
     off = np.nonzero(tr.pos_ned[:, 1] > 0.0)[0][0]
     assert leg - tr.pos_ned[off, 0] == pytest.approx(_tangent_length(theta, L), abs=V / F + 1e-3)
+
+
+def test_a_corner_of_exactly_the_stop_angle_is_a_stop() -> None:
+    # north then east: the dot product is exactly 0, acos gives exactly radians(90)
+    tr = generate_feasible(NORTH_THEN_EAST, V, A, J, stop_angle_deg=90.0)
+    assert tr.info["stops"] == 1 and tr.info["blends"] == 0
+
+
+def test_generation_raises_no_numpy_warnings() -> None:
+    import warnings
+
+    path = _ned((0, 0, -10), (20, 0, -10), (20, 20, -10), (0, 20, -10), (0, 20, -15), (5, 25, -15))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")    # a masked-out division must not warn either
+        for mode in ("travel", "constant"):
+            generate_feasible(path, V, A, J, stop_angle_deg=100.0, yaw_mode=mode)  # type: ignore[arg-type]
+
+
+def test_tiny_blends_keep_the_lateral_acceleration_within_the_limit() -> None:
+    # legs of 1.5 m: blends far shorter than 1 m, curvature above 1/m
+    path = _ned((0, 0, -10), (1.5, 0, -10), (1.5, 1.5, -10), (3, 1.5, -10))
+    tr = generate_feasible(path, V, A, J)
+    assert tr.info["blends"] == 2
+    assert tr.max_acc_m_s2 <= A and tr.max_jerk_m_s3 <= J * (1 + 1e-6)

@@ -71,3 +71,8 @@ def test_build_pieces_blends_a_vertical_corner_unless_asked_to_stop_there() -> N
     assert list(plain.kind[[2, 4]]) == [KIND_BLEND, KIND_BLEND]
     stops = build_pieces(path, np.radians(120.0), lambda th: 1.0, stop_next_to_vertical=True)
     assert list(stops.kind[[2, 4]]) == [KIND_STOP, KIND_STOP]
+
+
+def test_an_integer_path_is_checked_into_float_metres() -> None:
+    p = check_path([[0, 0, 0], [3, 4, 0], [3, 4, 0]])
+    assert p.dtype == np.float64 and p.tolist() == [[0.0, 0.0, 0.0], [3.0, 4.0, 0.0]]

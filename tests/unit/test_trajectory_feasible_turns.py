@@ -272,3 +272,13 @@ def test_tiny_blends_keep_the_lateral_acceleration_within_the_limit() -> None:
     tr = generate_feasible(path, V, A, J)
     assert tr.info["blends"] == 2
     assert tr.max_acc_m_s2 <= A and tr.max_jerk_m_s3 <= J * (1 + 1e-6)
+
+
+def test_a_path_that_doubles_back_on_itself_stops_and_turns_round() -> None:
+    # out north-east and straight back: the unit directions' dot product rounds to
+    # -1.0000000000000002, below acos's domain unless clipped
+    path = _ned((0, 0, -10), (9, 9, -10), (0, 0, -10))
+    tr = generate_feasible(path, V, A, J)
+    assert tr.info["stops"] == 1
+    assert tr.pos_ned[-1] == pytest.approx(path[-1]) and np.linalg.norm(tr.vel_ned[-1]) == 0.0
+    assert abs(np.unwrap(tr.yaw_rad)[-1] - math.pi / 4) == pytest.approx(math.pi)

@@ -960,4 +960,639 @@ EXPLAINED: dict[str, str] = {
         "killed by "
         "test_campaign_bookkeeping_edges.py::test_damaged_record_for_a_profile_or_an_entry_a_shard_does_not_describe "
         "(applied to the file)",
+    # -- trajectory, the complete run of this round (re-run by name; a few applied by hand) ---
+    "bambi_fw.trajectory.csv_io.x_read_csv__mutmut_2":
+        "not killed (open): the locale's encoding instead of UTF-8; the header and the numbers "
+        "are ASCII, so only a non-UTF-8 locale with a non-ASCII file could differ",
+    "bambi_fw.trajectory.csv_io.x_read_csv__mutmut_4":
+        "not killed (open): the locale's encoding instead of UTF-8; the header and the numbers "
+        "are ASCII, so only a non-UTF-8 locale with a non-ASCII file could differ",
+    "bambi_fw.trajectory.csv_io.x_write_csv__mutmut_41":
+        "not killed (open): NumPy's default format %.18e instead of %.9g; the values read back "
+        "are the same to 1e-9 and the tests read them back, not the text",
+    "bambi_fw.trajectory.feasible.x__arrival_heading__mutmut_10":
+        "equivalent: index -1 is the final stop, which is not a line, so the extra iteration "
+        "adds nothing",
+    "bambi_fw.trajectory.feasible.x__arrival_heading__mutmut_12":
+        "equivalent: the piece list alternates stop/blend and line (lines at the odd indices), "
+        "so stepping by two from the line before a stop visits every line",
+    "bambi_fw.trajectory.feasible.x__arrival_heading__mutmut_13":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.feasible.x__yaw_along_tangent__mutmut_16":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.feasible.x__yaw_along_tangent__mutmut_19":
+        "equivalent: np.all(None) is False, so the condition becomes np.any(ok): with every "
+        "tangent defined the hold changes nothing",
+    "bambi_fw.trajectory.feasible.x__yaw_along_tangent__mutmut_44":
+        "equivalent: at the first defined index both give that index",
+    "bambi_fw.trajectory.feasible.x__yaw_along_tangent__mutmut_49":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.feasible.x__yaw_along_tangent__mutmut_69":
+        "equivalent: the replaced value is masked out by the surrounding np.where (it only "
+        "avoids a division by zero)",
+    "bambi_fw.trajectory.feasible.x__yaw_along_tangent__mutmut_9":
+        "equivalent in practice: differs only at exact float equality, which these values do "
+        "not reach: a horizontal tangent part of exactly 1e-12 squared",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_100":
+        "equivalent: no division here is by zero (blends have kappa_max > 0; the others divide "
+        "by the 1.0 the np.where puts in)",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_103":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_117":
+        "equivalent: the replaced value is masked out by the surrounding np.where (it only "
+        "avoids a division by zero)",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_140":
+        "equivalent: the replaced value is masked out by the surrounding np.where (it only "
+        "avoids a division by zero)",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_157":
+        "equivalent: the replaced value is masked out by the surrounding np.where (it only "
+        "avoids a division by zero)",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_165":
+        "not killed (open): the blend cap set a hair (1e-9 relative) above instead of below the "
+        "analytic limit; a sample would have to fall on the blend's exact middle for the yaw "
+        "rate or acceleration to exceed the limit",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_188":
+        "equivalent: stop_idx[1:-1] of one or two stops is empty",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_192":
+        "equivalent: stop_idx[1:-1] of one or two stops is empty",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_211":
+        "equivalent in practice: differs only at exact float equality, which these values do "
+        "not reach: a turn of exactly 1e-6 rad",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_212":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_228":
+        "killed in effect (timeout)",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_263":
+        "not killed (open): the crawl bound (100x the nominal time plus 10 min) beyond which a "
+        "path is refused; the refusal is tested, the exact bound is not",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_265":
+        "not killed (open): the crawl bound (100x the nominal time plus 10 min) beyond which a "
+        "path is refused; the refusal is tested, the exact bound is not",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_266":
+        "not killed (open): the crawl bound (100x the nominal time plus 10 min) beyond which a "
+        "path is refused; the refusal is tested, the exact bound is not",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_267":
+        "not killed (open): the crawl bound (100x the nominal time plus 10 min) beyond which a "
+        "path is refused; the refusal is tested, the exact bound is not",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_268":
+        "equivalent: the wording of the refusal (string content; its field and fix are in the "
+        "message either way)",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_273":
+        "equivalent in practice: differs only at exact float equality, which these values do "
+        "not reach: a profile duration that is an exact multiple of the sample period",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_280":
+        "equivalent: arange of an int divided by the float rate is float64 either way",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_282":
+        "equivalent: arange of an int divided by the float rate is float64 either way",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_300":
+        "equivalent: the jerk's middle term 3 s' s'' kappa n is always zero: speed changes "
+        "happen on lines only (kappa = 0) and blends are flown at constant speed (s'' = 0)",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_305":
+        "equivalent: the jerk's middle term 3 s' s'' kappa n is always zero: speed changes "
+        "happen on lines only (kappa = 0) and blends are flown at constant speed (s'' = 0)",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_327":
+        "equivalent: the extra rows these select are not in a stop with a turn (turn_at), so "
+        "the loop passes over them",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_328":
+        "equivalent: the extra rows these select are not in a stop with a turn (turn_at), so "
+        "the loop passes over them",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_329":
+        "equivalent: the extra rows these select are not in a stop with a turn (turn_at), so "
+        "the loop passes over them",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_330":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_339":
+        "equivalent: rows are in time order and every selected row belongs to a stop with a "
+        "turn, so the branch is never taken",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_346":
+        "equivalent in practice: differs only at exact float equality, which these values do "
+        "not reach: a sample exactly at the rest's start or end (a sum of S-curve phase times "
+        "equal to n / rate to the last bit)",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_347":
+        "equivalent in practice: differs only at exact float equality, which these values do "
+        "not reach: a sample exactly at the rest's start or end (a sum of S-curve phase times "
+        "equal to n / rate to the last bit)",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_378":
+        "gone: the block (yaw before the rest) was dead code, since a stop's zone holds only "
+        "its rest, and is removed",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_379":
+        "gone: the block (yaw before the rest) was dead code, since a stop's zone holds only "
+        "its rest, and is removed",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_380":
+        "gone: the block (yaw before the rest) was dead code, since a stop's zone holds only "
+        "its rest, and is removed",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_381":
+        "gone: the block (yaw before the rest) was dead code, since a stop's zone holds only "
+        "its rest, and is removed",
+    "bambi_fw.trajectory.feasible.x_generate_feasible__mutmut_70":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_1":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_106":
+        "equivalent: v = 0 reads u[-1] for the start vertex; its kind (mutmut_64) is then set "
+        "but the blend pass skips v = 0, and with the blend pass over v = 0 (mutmut_106) its "
+        "kind is still the initial stop; the start is added as a stop explicitly either way",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_166":
+        "equivalent: the start stop has zero length and shares s0 with the first line, which "
+        "the lookup picks from s = 0 on, so its p0, theta and end are never read",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_169":
+        "equivalent: the start stop has zero length and shares s0 with the first line, which "
+        "the lookup picks from s = 0 on, so its p0, theta and end are never read",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_170":
+        "equivalent: the start stop has zero length and shares s0 with the first line, which "
+        "the lookup picks from s = 0 on, so its p0, theta and end are never read",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_172":
+        "equivalent: the loop breaks at the last vertex (v == nv - 1) before the extra "
+        "iterations",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_191":
+        "not killed (open): keeping a two-blend segment's 1e-17 m of rounding dust as a line of "
+        "that length; the profile then plans over a zone of 1e-17 m, which no test output "
+        "resolves",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_192":
+        "equivalent in practice: differs only at exact float equality, which these values do "
+        "not reach: a line rest of exactly 1e-9 of its segment",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_193":
+        "equivalent in practice: the dust threshold for two blends sharing a segment (1e-17 m "
+        "left over) is 1e-9 * length or 1e-9 / length, both far above the dust and far below "
+        "any line a profile could brake on",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_210":
+        "equivalent: theta is read only for blends (k1, kappa_max are zeroed elsewhere)",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_234":
+        "equivalent: theta is read only for blends (k1, kappa_max are zeroed elsewhere)",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_26":
+        "equivalent in practice: differs only at exact float equality, which these values do "
+        "not reach: a dot product of two unit directions equal to 1 - 1e-14 to the last bit",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_281":
+        "equivalent: theta is read only for blends (k1, kappa_max are zeroed elsewhere)",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_282":
+        "equivalent: end is read only for blends (_blend_end_xy); a stop's end is never read",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_283":
+        "equivalent: end is read only for blends (_blend_end_xy); a stop's end is never read",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_294":
+        "equivalent: no division here is by exact zero with a non-zero numerator (a zero-length "
+        "piece has theta 0: 0/0, an invalid operation, which stays ignored)",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_295":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_296":
+        "equivalent: no division here is by exact zero with a non-zero numerator (a zero-length "
+        "piece has theta 0: 0/0, an invalid operation, which stays ignored)",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_297":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_305":
+        "equivalent: k1 and kappa_max are then zeroed for every piece that is not a blend, and "
+        "blends have a positive length",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_312":
+        "equivalent: k1 and kappa_max are then zeroed for every piece that is not a blend, and "
+        "blends have a positive length",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_320":
+        "equivalent: k1 and kappa_max are then zeroed for every piece that is not a blend, and "
+        "blends have a positive length",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_321":
+        "not killed (open): blends shorter than 1 m lose their curvature cap (kappa_max 0); the "
+        "tests' short blends are flown slowly enough for their own lines that the limits still "
+        "hold",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_325":
+        "equivalent: k1 and kappa_max are then zeroed for every piece that is not a blend, and "
+        "blends have a positive length",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_328":
+        "equivalent: a list of Python ints becomes int64 by default",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_330":
+        "equivalent: k1 and kappa_max of lines and stops are read only where the piece is a "
+        "blend (evaluate's blend branch, the blend caps)",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_57":
+        "equivalent: kind_v is set for every interior vertex and never read for the end points "
+        "(the start and final stops are added explicitly)",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_64":
+        "equivalent: v = 0 reads u[-1] for the start vertex; its kind (mutmut_64) is then set "
+        "but the blend pass skips v = 0, and with the blend pass over v = 0 (mutmut_106) its "
+        "kind is still the initial stop; the start is added as a stop explicitly either way",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_72":
+        "killed by "
+        "test_trajectory_feasible_turns.py::test_a_path_that_doubles_back_on_itself_stops_and_turns_round "
+        "(the mutant applied to the file: acos of -1.0000000000000002 raises)",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_73":
+        "equivalent: vertices whose dot product is at least 1 - 1e-14 are merged as collinear, "
+        "so an interior vertex's dot product never reaches 1 and the upper clip never acts",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_84":
+        "killed by "
+        "test_trajectory_feasible_turns.py::test_a_path_that_doubles_back_on_itself_stops_and_turns_round "
+        "(the mutant applied to the file: acos of -1.0000000000000002 raises)",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_85":
+        "equivalent: vertices whose dot product is at least 1 - 1e-14 are merged as collinear, "
+        "so an interior vertex's dot product never reaches 1 and the upper clip never acts",
+    "bambi_fw.trajectory.geometry.x_build_pieces__mutmut_99":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.geometry.xǁPiecesǁevaluate__mutmut_11":
+        "equivalent: the values are float64 already (NumPy's default for these floats), so the "
+        "dtype argument changes nothing (arc lengths from the profile)",
+    "bambi_fw.trajectory.geometry.xǁPiecesǁevaluate__mutmut_25":
+        "equivalent: a redundant bound: s >= 0 = s0 of the first two pieces (the start stop and "
+        "the first line share it), so the looked-up index is at least 1",
+    "bambi_fw.trajectory.geometry.xǁPiecesǁevaluate__mutmut_26":
+        "equivalent: a redundant bound: searchsorted - 1 never exceeds the last index",
+    "bambi_fw.trajectory.geometry.xǁPiecesǁevaluate__mutmut_3":
+        "equivalent: a redundant bound: below 0 the lookup picks the start and sigma clips to "
+        "0, giving the start point as the clipped s does",
+    "bambi_fw.trajectory.geometry.xǁPiecesǁevaluate__mutmut_30":
+        "equivalent: a redundant bound: s >= 0 = s0 of the first two pieces (the start stop and "
+        "the first line share it), so the looked-up index is at least 1",
+    "bambi_fw.trajectory.geometry.xǁPiecesǁevaluate__mutmut_31":
+        "equivalent: a redundant bound: searchsorted - 1 never exceeds the last index",
+    "bambi_fw.trajectory.geometry.xǁPiecesǁevaluate__mutmut_32":
+        "equivalent: a redundant bound: at the path's end the last line (instead of the final "
+        "stop) gives the same end point and tangent",
+    "bambi_fw.trajectory.geometry.xǁPiecesǁevaluate__mutmut_35":
+        "equivalent: the pinned pieces come from the profile's int64 zone column, which asarray "
+        "keeps as int64",
+    "bambi_fw.trajectory.geometry.xǁPiecesǁevaluate__mutmut_37":
+        "equivalent: the pinned pieces come from the profile's int64 zone column, which asarray "
+        "keeps as int64",
+    "bambi_fw.trajectory.geometry.xǁPiecesǁevaluate__mutmut_4":
+        "equivalent: a redundant bound: beyond the end the lookup picks the final stop, whose "
+        "zero length clips sigma to 0, giving the end point as the clipped s does",
+    "bambi_fw.trajectory.geometry.xǁPiecesǁevaluate__mutmut_64":
+        "equivalent in practice: at exactly half the blend both halves give the same point, "
+        "tangent and curvature; only the curvature's derivative changes sign there (its kink), "
+        "at a sample that lands on the middle to the last bit",
+    "bambi_fw.trajectory.geometry.xǁPiecesǁevaluate__mutmut_9":
+        "equivalent: the values are float64 already (NumPy's default for these floats), so the "
+        "dtype argument changes nothing (arc lengths from the profile)",
+    "bambi_fw.trajectory.profile.x__best__mutmut_10":
+        "not killed (open): the bisection's lower end without one neighbour's speed; no test "
+        "path has a zone where that neighbour is the slowest and the zone too short to reach "
+        "the other's speed",
+    "bambi_fw.trajectory.profile.x__best__mutmut_11":
+        "not killed (open): the bisection's lower end without one neighbour's speed; no test "
+        "path has a zone where that neighbour is the slowest and the zone too short to reach "
+        "the other's speed",
+    "bambi_fw.trajectory.profile.x__best__mutmut_12":
+        "not killed (open): the early return for a zone with no room (host <= 0) or no headroom "
+        "over its neighbours; no test path tells it from the bisection that runs instead",
+    "bambi_fw.trajectory.profile.x__best__mutmut_13":
+        "not killed (open): the early return for a zone with no room (host <= 0) or no headroom "
+        "over its neighbours; no test path tells it from the bisection that runs instead",
+    "bambi_fw.trajectory.profile.x__best__mutmut_14":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.profile.x__best__mutmut_15":
+        "not killed (open): the early return for a zone with no room (host <= 0) or no headroom "
+        "over its neighbours; no test path tells it from the bisection that runs instead",
+    "bambi_fw.trajectory.profile.x__best__mutmut_26":
+        "equivalent in practice: differs only at exact float equality, which these values do "
+        "not reach: a needed distance equal to the zone's length to the last bit",
+    "bambi_fw.trajectory.profile.x__best__mutmut_29":
+        "equivalent: 61 bisection steps instead of 60 move the result by less than 2^-60 of the "
+        "interval",
+    "bambi_fw.trajectory.profile.x__best__mutmut_31":
+        "killed in effect (timeout)",
+    "bambi_fw.trajectory.profile.x__best__mutmut_44":
+        "equivalent in practice: differs only at exact float equality, which these values do "
+        "not reach: a needed distance equal to the zone's length to the last bit",
+    "bambi_fw.trajectory.profile.x__best__mutmut_9":
+        "equivalent: if both neighbours are at or above the cap, lo >= cap returns the cap as "
+        "lo = cap does; otherwise lo is the slower neighbour either way",
+    "bambi_fw.trajectory.profile.x__need__mutmut_17":
+        "equivalent: at equal speeds the S-curve distance is 0",
+    "bambi_fw.trajectory.profile.x__need__mutmut_5":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.profile.x__need__mutmut_6":
+        "equivalent: at equal speeds the S-curve distance is 0",
+    "bambi_fw.trajectory.profile.x__need__mutmut_7":
+        "not killed (open): the acceleration distance replaces (instead of adding to) the "
+        "distance needed before; with an end speed of 0 at stops this differs only in zones "
+        "that both accelerate and brake and are short for it",
+    "bambi_fw.trajectory.profile.x__scurve_phases__mutmut_13":
+        "equivalent: at dv = 0 the phases have zero duration, which the profile skips",
+    "bambi_fw.trajectory.profile.x__scurve_phases__mutmut_15":
+        "equivalent: at dv = a^2/j the trapezoid has a constant phase of zero duration",
+    "bambi_fw.trajectory.profile.x__scurve_phases__mutmut_28":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.profile.x__scurve_phases__mutmut_7":
+        "equivalent: at dv = 0 the sign is not used (no phases)",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_105":
+        "equivalent in practice: the guard of an invariant (a zone of positive length never "
+        "gets zero speed: plateau_speeds gives every line a positive speed); it is never raised",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_109":
+        "equivalent in practice: the guard of an invariant (a zone of positive length never "
+        "gets zero speed: plateau_speeds gives every line a positive speed); it is never raised",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_110":
+        "equivalent in practice: the guard of an invariant (a zone of positive length never "
+        "gets zero speed: plateau_speeds gives every line a positive speed); it is never raised",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_111":
+        "equivalent in practice: the guard of an invariant (a zone of positive length never "
+        "gets zero speed: plateau_speeds gives every line a positive speed); it is never raised",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_112":
+        "equivalent in practice: a positive-length zone has a positive speed (see mutmut_105), "
+        "and a plateau of no length gives a row of no duration, which the lookup passes over",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_113":
+        "equivalent in practice: a positive-length zone has a positive speed (see mutmut_105), "
+        "and a plateau of no length gives a row of no duration, which the lookup passes over",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_115":
+        "equivalent in practice: a positive-length zone has a positive speed (see mutmut_105), "
+        "and a plateau of no length gives a row of no duration, which the lookup passes over",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_124":
+        "equivalent: at equal speeds the speed change is 0, and an S-curve of no change has no "
+        "distance and no rows",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_142":
+        "equivalent: dwell times are positive only at stops, where the planned speed is 0; the "
+        "mutated conditions add only rows of no duration elsewhere, which the lookup passes "
+        "over",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_143":
+        "equivalent: dwell times are positive only at stops, where the planned speed is 0; the "
+        "mutated conditions add only rows of no duration elsewhere, which the lookup passes "
+        "over",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_146":
+        "equivalent: dwell times are positive only at stops, where the planned speed is 0; the "
+        "mutated conditions add only rows of no duration elsewhere, which the lookup passes "
+        "over",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_148":
+        "equivalent: dwell times are positive only at stops, where the planned speed is 0; the "
+        "mutated conditions add only rows of no duration elsewhere, which the lookup passes "
+        "over",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_149":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_159":
+        "equivalent in practice: the fallback row of a profile with no motion at all; every "
+        "checked path has two distinct points and so at least one line of positive length",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_160":
+        "equivalent in practice: the fallback row of a profile with no motion at all; every "
+        "checked path has two distinct points and so at least one line of positive length",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_161":
+        "equivalent in practice: the fallback row of a profile with no motion at all; every "
+        "checked path has two distinct points and so at least one line of positive length",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_162":
+        "equivalent in practice: the fallback row of a profile with no motion at all; every "
+        "checked path has two distinct points and so at least one line of positive length",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_163":
+        "equivalent in practice: the fallback row of a profile with no motion at all; every "
+        "checked path has two distinct points and so at least one line of positive length",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_164":
+        "equivalent in practice: the fallback row of a profile with no motion at all; every "
+        "checked path has two distinct points and so at least one line of positive length",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_165":
+        "equivalent in practice: the fallback row of a profile with no motion at all; every "
+        "checked path has two distinct points and so at least one line of positive length",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_166":
+        "equivalent in practice: the fallback row of a profile with no motion at all; every "
+        "checked path has two distinct points and so at least one line of positive length",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_167":
+        "equivalent in practice: the fallback row of a profile with no motion at all; every "
+        "checked path has two distinct points and so at least one line of positive length",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_170":
+        "equivalent: the rows mix floats and the int zone, which asarray makes float64 anyway",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_172":
+        "equivalent: the rows mix floats and the int zone, which asarray makes float64 anyway",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_193":
+        "equivalent: a float zone column is turned back into int64 where it is used "
+        "(Pieces.evaluate's asarray, int() of a row)",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_45":
+        "equivalent: the neighbour speeds at the ends belong to the start and final stops, "
+        "whose planned speed is 0 (w[-1] for k = 0, and the end stop's 0 for the last zone) and "
+        "whose zero length needs no phase",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_49":
+        "equivalent: the neighbour speeds at the ends belong to the start and final stops, "
+        "whose planned speed is 0 (w[-1] for k = 0, and the end stop's 0 for the last zone) and "
+        "whose zero length needs no phase",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_50":
+        "equivalent: the neighbour speeds at the ends belong to the start and final stops, "
+        "whose planned speed is 0 (w[-1] for k = 0, and the end stop's 0 for the last zone) and "
+        "whose zero length needs no phase",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_51":
+        "equivalent: the neighbour speeds at the ends belong to the start and final stops, "
+        "whose planned speed is 0 (w[-1] for k = 0, and the end stop's 0 for the last zone) and "
+        "whose zero length needs no phase",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_59":
+        "equivalent: the neighbour speeds at the ends belong to the start and final stops, "
+        "whose planned speed is 0 (w[-1] for k = 0, and the end stop's 0 for the last zone) and "
+        "whose zero length needs no phase",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_61":
+        "equivalent: the neighbour speeds at the ends belong to the start and final stops, "
+        "whose planned speed is 0 (w[-1] for k = 0, and the end stop's 0 for the last zone) and "
+        "whose zero length needs no phase",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_7":
+        "equivalent: a zero-duration row is kept, and the lookup (searchsorted right) passes "
+        "over it to the row with the same start",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_70":
+        "equivalent: at equal speeds the speed change is 0, and an S-curve of no change has no "
+        "distance and no rows",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_9":
+        "not killed (open): stops adding a zone's phases at its first zero-duration phase; in "
+        "the tests' profiles a zero-duration phase is always a zone's last",
+    "bambi_fw.trajectory.profile.x_build_profile__mutmut_99":
+        "equivalent: at equal speeds the speed change is 0, and an S-curve of no change has no "
+        "distance and no rows",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_1":
+        "equivalent: the sweeps converge in far fewer than 1,000",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_10":
+        "equivalent: the neighbours at the ends are the start and final stops (planned speed 0, "
+        "zero length)",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_14":
+        "equivalent: the neighbours at the ends are the start and final stops (planned speed 0, "
+        "zero length)",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_15":
+        "equivalent: the neighbours at the ends are the start and final stops (planned speed 0, "
+        "zero length)",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_16":
+        "equivalent: the neighbours at the ends are the start and final stops (planned speed 0, "
+        "zero length)",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_23":
+        "equivalent: the neighbours at the ends are the start and final stops (planned speed 0, "
+        "zero length)",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_25":
+        "equivalent: the neighbours at the ends are the start and final stops (planned speed 0, "
+        "zero length)",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_28":
+        "equivalent: the sweeps then run max_sweeps times (as mutmut_60); the speeds stay at "
+        "the fixed point reached earlier",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_33":
+        "equivalent: the speeds only ever decrease, each to the best its neighbours allow, and "
+        "the sweeps repeat until none changes; a backward sweep that is skipped, shortened or "
+        "reordered only costs more sweeps to the same (greatest) fixed point",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_34":
+        "equivalent: the speeds only ever decrease, each to the best its neighbours allow, and "
+        "the sweeps repeat until none changes; a backward sweep that is skipped, shortened or "
+        "reordered only costs more sweeps to the same (greatest) fixed point",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_35":
+        "equivalent: the speeds only ever decrease, each to the best its neighbours allow, and "
+        "the sweeps repeat until none changes; a backward sweep that is skipped, shortened or "
+        "reordered only costs more sweeps to the same (greatest) fixed point",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_37":
+        "equivalent: the speeds only ever decrease, each to the best its neighbours allow, and "
+        "the sweeps repeat until none changes; a backward sweep that is skipped, shortened or "
+        "reordered only costs more sweeps to the same (greatest) fixed point",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_38":
+        "equivalent: the speeds only ever decrease, each to the best its neighbours allow, and "
+        "the sweeps repeat until none changes; a backward sweep that is skipped, shortened or "
+        "reordered only costs more sweeps to the same (greatest) fixed point",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_39":
+        "equivalent: the speeds only ever decrease, each to the best its neighbours allow, and "
+        "the sweeps repeat until none changes; a backward sweep that is skipped, shortened or "
+        "reordered only costs more sweeps to the same (greatest) fixed point",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_40":
+        "equivalent: the speeds only ever decrease, each to the best its neighbours allow, and "
+        "the sweeps repeat until none changes; a backward sweep that is skipped, shortened or "
+        "reordered only costs more sweeps to the same (greatest) fixed point",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_41":
+        "equivalent: the speeds only ever decrease, each to the best its neighbours allow, and "
+        "the sweeps repeat until none changes; a backward sweep that is skipped, shortened or "
+        "reordered only costs more sweeps to the same (greatest) fixed point",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_53":
+        "equivalent: assigning an equal value changes nothing and adds 0 to the change",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_60":
+        "equivalent: the change then never falls below 1e-9, so the sweeps run max_sweeps "
+        "times; the speeds stay at the fixed point reached earlier (a cost, not a result)",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_62":
+        "equivalent in practice: differs only at exact float equality, which these values do "
+        "not reach: a largest change of exactly 1e-9",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_63":
+        "not killed (open): stopping the sweeps once no speed changes by 1 m/s; on the tests' "
+        "paths the first forward and backward sweep already reach the fixed point",
+    "bambi_fw.trajectory.profile.x_plateau_speeds__mutmut_8":
+        "equivalent: the values are float64 already (NumPy's default for these floats), so the "
+        "dtype argument changes nothing (the caps)",
+    "bambi_fw.trajectory.profile.x_scurve_time_s__mutmut_3":
+        "equivalent: at dv = 0 both branches give 0",
+    "bambi_fw.trajectory.profile.x_scurve_time_s__mutmut_5":
+        "not killed (open): a no-change S-curve reported as 1 s; no test asks for the time of a "
+        "zero speed change",
+    "bambi_fw.trajectory.profile.x_scurve_time_s__mutmut_6":
+        "equivalent: at dv = a^2/j the trapezoid and the triangle of acceleration are the same "
+        "profile",
+    "bambi_fw.trajectory.profile.xǁProfileǁevaluate__mutmut_11":
+        "equivalent: the values are float64 already (NumPy's default for these floats), so the "
+        "dtype argument changes nothing (sample times from arange / rate)",
+    "bambi_fw.trajectory.profile.xǁProfileǁevaluate__mutmut_15":
+        "equivalent: a redundant bound: sample times start at 0 = the first row's start, so the "
+        "time, the row index and the time into the row are never negative",
+    "bambi_fw.trajectory.profile.xǁProfileǁevaluate__mutmut_16":
+        "equivalent: a redundant bound: searchsorted - 1 never exceeds the last row",
+    "bambi_fw.trajectory.profile.xǁProfileǁevaluate__mutmut_26":
+        "equivalent in practice: at a sample exactly on a row boundary the previous row's end "
+        "and the next row's start have the same s, speed and acceleration (the profile is "
+        "continuous there); only the piecewise-constant jerk differs, at a sample landing on "
+        "the boundary to the last bit",
+    "bambi_fw.trajectory.profile.xǁProfileǁevaluate__mutmut_29":
+        "equivalent: a redundant bound: searchsorted - 1 never exceeds the last row",
+    "bambi_fw.trajectory.profile.xǁProfileǁevaluate__mutmut_3":
+        "equivalent: a redundant bound: sample times start at 0 = the first row's start, so the "
+        "time, the row index and the time into the row are never negative",
+    "bambi_fw.trajectory.profile.xǁProfileǁevaluate__mutmut_33":
+        "equivalent: a redundant bound: sample times start at 0 = the first row's start, so the "
+        "time, the row index and the time into the row are never negative",
+    "bambi_fw.trajectory.profile.xǁProfileǁevaluate__mutmut_34":
+        "equivalent: a redundant bound: the time into the row is clipped to the row's duration "
+        "as well (mutmut_4), and rows are chosen so that the time is before the next row's "
+        "start (mutmut_34)",
+    "bambi_fw.trajectory.profile.xǁProfileǁevaluate__mutmut_4":
+        "equivalent: a redundant bound: the time into the row is clipped to the row's duration "
+        "as well (mutmut_4), and rows are chosen so that the time is before the next row's "
+        "start (mutmut_34)",
+    "bambi_fw.trajectory.profile.xǁProfileǁevaluate__mutmut_9":
+        "equivalent: the values are float64 already (NumPy's default for these floats), so the "
+        "dtype argument changes nothing (sample times from arange / rate)",
+    "bambi_fw.trajectory.thesis.x_generate_thesis__mutmut_25":
+        "equivalent: arange of an int divided by the float rate is float64 either way",
+    "bambi_fw.trajectory.thesis.x_generate_thesis__mutmut_27":
+        "equivalent: arange of an int divided by the float rate is float64 either way",
+    "bambi_fw.trajectory.thesis.x_generate_thesis__mutmut_39":
+        "equivalent: this branch has two samples, where index +1 is index -1",
+    "bambi_fw.trajectory.thesis.x_generate_thesis__mutmut_42":
+        "equivalent: t[0] is 0",
+    "bambi_fw.trajectory.thesis.x_generate_thesis__mutmut_43":
+        "equivalent: this branch has two samples, where index +1 is index -1",
+    "bambi_fw.trajectory.thesis.x_generate_thesis__mutmut_58":
+        "equivalent: axis=0 is CubicSpline's default",
+    "bambi_fw.trajectory.thesis.x_generate_thesis__mutmut_76":
+        "equivalent: every t lies within the spline's knots, where extrapolation is not used",
+    "bambi_fw.trajectory.thesis.x_generate_thesis__mutmut_79":
+        "equivalent: every t lies within the spline's knots, where extrapolation is not used",
+    "bambi_fw.trajectory.thesis.x_generate_thesis__mutmut_81":
+        "equivalent: every t lies within the spline's knots, where extrapolation is not used",
+    "bambi_fw.trajectory.thesis.x_sample_constant_speed__mutmut_18":
+        "equivalent: d and reached_end are assigned in the inner loop before they are read",
+    "bambi_fw.trajectory.thesis.x_sample_constant_speed__mutmut_19":
+        "equivalent: d and reached_end are assigned in the inner loop before they are read",
+    "bambi_fw.trajectory.thesis.x_sample_constant_speed__mutmut_20":
+        "equivalent: d and reached_end are assigned in the inner loop before they are read",
+    "bambi_fw.trajectory.thesis.x_sample_constant_speed__mutmut_23":
+        "killed in effect (timeout): j = 1 never reaches the end",
+    "bambi_fw.trajectory.thesis.x_sample_constant_speed__mutmut_42":
+        "equivalent in practice: differs only at exact float equality, which these values do "
+        "not reach: a residual plus chord equal to the spacing to the last bit",
+    "bambi_fw.trajectory.thesis.x_sample_constant_speed__mutmut_5":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.thesis.x_sample_constant_speed__mutmut_60":
+        "equivalent: k only multiplies float spacings (k * step, (k - 1.0) * dz), which promote "
+        "to float64",
+    "bambi_fw.trajectory.thesis.x_sample_constant_speed__mutmut_63":
+        "equivalent: k only multiplies float spacings (k * step, (k - 1.0) * dz), which promote "
+        "to float64",
+    "bambi_fw.trajectory.thesis.x_sample_constant_speed__mutmut_81":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.thesis.x_sample_constant_speed__mutmut_88":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.types.x__max_norm__mutmut_10":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.types.x__max_norm__mutmut_2":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.types.x_check_path__mutmut_19":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.types.x_check_path__mutmut_28":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.types.x_check_path__mutmut_3":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.types.x_check_path__mutmut_30":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.types.x_check_path__mutmut_37":
+        "equivalent in practice: differs only at exact float equality, which these values do "
+        "not reach: two points exactly 1e-9 m apart",
+    "bambi_fw.trajectory.types.x_check_path__mutmut_5":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.types.x_yaw_from_velocity__mutmut_36":
+        "equivalent: when nothing moves, first is not used (the yaw is zero and the rate "
+        "masked)",
+    "bambi_fw.trajectory.types.x_yaw_from_velocity__mutmut_40":
+        "equivalent: when nothing moves, first is not used (the yaw is zero and the rate "
+        "masked)",
+    "bambi_fw.trajectory.types.x_yaw_from_velocity__mutmut_49":
+        "equivalent: at the first moving index both give that index",
+    "bambi_fw.trajectory.types.x_yaw_from_velocity__mutmut_52":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.types.x_yaw_from_velocity__mutmut_54":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.types.x_yaw_from_velocity__mutmut_72":
+        "equivalent: the replaced value is masked out by the surrounding np.where (it only "
+        "avoids a division by zero)",
+    "bambi_fw.trajectory.types.xǁTrajectoryǁ__post_init____mutmut_14":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
+    "bambi_fw.trajectory.types.xǁTrajectoryǁ__post_init____mutmut_8":
+        "killed by the re-run (mutmut, by name, in a fresh copy) against this round's "
+        "trajectory tests",
 }

@@ -157,8 +157,8 @@ def generate_feasible(
             x = (t[inside] - t0) / dur
             yaw[inside] = wrap_pi(psi_in + d * (3 * x**2 - 2 * x**3))
             yaw_rate[inside] = d * (6 * x - 6 * x**2) / dur
-            # (Until the rest begins the vehicle brakes on the incoming line, whose tangent
-            # already gives psi_in: the stop's zone holds only this rest.)
+            # before the rest the vehicle brakes on the incoming line, whose tangent already
+            # gives psi_in: a stop's zone holds only this rest, so nothing else to set here
     return Trajectory(
         t_s=t,
         pos_ned=pos,

@@ -27,7 +27,7 @@ Conventions (see README "Angles and frames"):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -63,6 +63,7 @@ class RefParams:
     brake_accel_frac: float = 0.7
     brake_unseen: bool = True
     dist_tau_s: float = 0.5
+    hold_s: float = 0.0
 
     @property
     def brake_accel_m_s2(self) -> float:
@@ -92,6 +93,8 @@ class RefScan:
     bearing_rad: npt.NDArray[np.float64] | None = None
     brake_dist_m: npt.NDArray[np.float64] | None = None
     brake_clear: npt.NDArray[np.bool_] | None = None
+    #: spec with hold_s > 0: per message, the elements a held reading stood in for
+    held_count: npt.NDArray[np.int64] | None = None
 
 
 @dataclass(frozen=True)
@@ -477,10 +480,73 @@ def _time_rules(t_us: np.ndarray, fields_ok: np.ndarray) -> tuple[np.ndarray, np
 
 OBS_MAX_DT_S = 0.2   # BF_AVOIDANCE_OBS_MAX_DT_US
 OBS_MAX_M_S2 = 20.0  # BF_AVOIDANCE_OBS_MAX_M_S2
+HOLD_MAX_TURN_RAD = np.radians(2.5)  # BF_BRAKE_HOLD_MAX_TURN_RAD
 
 
-OBS_MAX_DT_S = 0.2   # BF_AVOIDANCE_OBS_MAX_DT_US
-OBS_MAX_M_S2 = 20.0  # BF_AVOIDANCE_OBS_MAX_M_S2
+def _increment_key(msgs: np.ndarray) -> np.ndarray:
+    """(n, 2) the element table's inputs per message, as float32 values: the increment
+    (increment_f if != 0, else increment) and angle_offset."""
+    inc_f = msgs["increment_f_deg"].astype(np.float32)
+    inc = np.where(inc_f != 0, inc_f, msgs["increment_deg"].astype(np.float32))
+    return np.column_stack([inc, msgs["angle_offset_deg"].astype(np.float32)]).astype(np.float64)
+
+
+def _hold(sc: RefScan, msgs: np.ndarray, yaw: np.ndarray, t_us: np.ndarray,
+          accepted: np.ndarray, thr_ok: np.ndarray, vel: np.ndarray | None,
+          p: RefParams) -> RefScan:
+    """The braking layer's hold (bambi/bf_brake.h, bf_brake_hold_t), scan by scan.
+
+    Per element, the nearest obstacle reading (distance below max_distance) of the last
+    hold_s, counted down by what the vehicle has closed in since:
+        d_held = max(d_seen - max(0, v . u_j) (t - t_seen), 0),
+    v the velocity of the last accepted thrust call before the scan. It stands in for the
+    scan's braking distance where it is nearer (and then counts as an obstacle, not as a
+    "no obstacle" reading). One candidate per element: a reading replaces it when at least
+    as near as its counted-down value; it goes when older than hold_s or not used. All go
+    when the element table is rebuilt (the increment or offset changed) or when the frame
+    has turned by more than 2.5 deg from where they were seen (body-frame scans: yaw)."""
+    hold_us = round(p.hold_s * 1e6)
+    if hold_us <= 0:
+        return sc
+    dist = sc.brake_dist_m.copy()
+    clear = sc.brake_clear.copy()
+    count = np.zeros(dist.shape[0], dtype=np.int64)
+    key = _increment_key(msgs)
+    turn = np.where(msgs["frame"] == 12, yaw, 0.0)
+    held = np.full(N, np.nan)         # d_seen, m (NaN: no candidate)
+    seen = np.zeros(N)                # t_seen, us
+    ref_turn = 0.0
+    prev_key = None
+    last_thr = -1
+    for k in np.flatnonzero(accepted):
+        # the velocity known at this ingest: the last accepted thrust call before it
+        done = np.flatnonzero(thr_ok[last_thr + 1:k]) if k > last_thr + 1 else np.empty(0, int)
+        if done.size:
+            last_thr = last_thr + 1 + int(done[-1])
+        rebuilt = prev_key is None or not np.array_equal(key[k], prev_key)
+        prev_key = key[k]
+        if rebuilt or np.cos(turn[k] - ref_turn) < np.cos(HOLD_MAX_TURN_RAD):
+            held[:] = np.nan
+            ref_turn = turn[k]
+        d = dist[k]
+        obstacle = np.isfinite(d) & ~clear[k]
+        age = t_us[k] - seen
+        live = np.isfinite(held) & (age <= hold_us)
+        counted = np.full(N, np.inf)
+        if live.any():
+            v = vel[last_thr, :2] if (vel is not None and last_thr >= 0) else np.zeros(2)
+            u = np.stack([np.cos(sc.bearing_rad[k]), np.sin(sc.bearing_rad[k])], axis=1)
+            closing = np.maximum(u @ v, 0.0)
+            counted = np.where(live, np.maximum(held - closing * age * 1e-6, 0.0), np.inf)
+        use = counted < np.where(np.isfinite(d), d, np.inf)
+        held = np.where(use, held, np.nan)
+        fresh = obstacle & ~use
+        held = np.where(fresh, d, held)
+        seen = np.where(fresh, t_us[k], seen)
+        dist[k] = np.where(use, counted, d)
+        clear[k] = clear[k] & ~use
+        count[k] = int(use.sum())
+    return replace(sc, brake_dist_m=dist, brake_clear=clear, held_count=count)
 
 
 def _row(b: BrakeInputs, k: int, t0: np.ndarray) -> BrakeInputs:
@@ -645,6 +711,7 @@ def run(msgs: np.ndarray, yaw_rad: npt.ArrayLike, now_us: npt.ArrayLike, params:
             # last accepted thrust call (as the C module keeps them); the braking layer
             # does not fade with stale data
             on = have & (lt >= 0)
+            sc = _hold(sc, msgs, yaw, t_us, accepted, thr_ok, v, params)
             b_in = BrakeInputs(on=on, bearing=sc.bearing_rad[li], dist_m=sc.brake_dist_m[li],
                                clear=sc.brake_clear[li], vel=v[lti], t0=sp[:, :2] + thrust_used,
                                tau_s=params.delay_s + age_s[lti])

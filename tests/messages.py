@@ -56,3 +56,24 @@ def random_cycle_inputs(rng: np.random.Generator, n: int, *, rate_hz: float = 20
     ]).astype(np.float32)
     vel = rng.normal(0, 3.0, (n, 3)).astype(np.float32)
     return yaw, t, sp, vel
+
+
+def steady_runs(rng: np.random.Generator, msgs: np.ndarray, yaw: np.ndarray, *,
+                mean_run: int = 30) -> tuple[np.ndarray, np.ndarray]:
+    """The same batch with the scan geometry (frame, increments, offset) held over runs of
+    messages (geometric lengths, mean ``mean_run``) and the yaw walking slowly within a run
+    (0.5 deg per message, so that body-frame runs sometimes turn past the hold's limit):
+    a sensor that keeps its layout, as the hold needs to be exercised. Invalid messages
+    stay invalid."""
+    n = len(msgs)
+    out = msgs.copy()
+    start = np.flatnonzero(np.r_[True, rng.random(n - 1) < 1.0 / mean_run])
+    run_of = np.repeat(np.arange(len(start)), np.diff(np.r_[start, n]))
+    first = start[run_of]
+    bad = (msgs["frame"] == 7) | ((msgs["increment_deg"] == 0) & (msgs["increment_f_deg"] == 0))
+    for f in ("frame", "increment_deg", "increment_f_deg", "angle_offset_deg"):
+        out[f] = np.where(bad, msgs[f], msgs[f][first])
+    step = rng.normal(0.0, np.radians(0.5), n)
+    walk = np.cumsum(step)
+    yaw_out = (yaw[first] + walk - walk[first]).astype(np.float32)
+    return out, yaw_out

@@ -73,6 +73,9 @@ class AvoidanceParams:
             (never fly faster than the sensor range allows stopping in); 0 = only obstacles.
         dist_tau_s: braking layer: time constant of the disturbance observer (the wind or
             drag acceleration the thrust does not explain, braked against), s; 0 = off.
+        hold_s: braking layer: how long an element keeps its nearest obstacle reading when
+            later scans miss it (a pole or lattice member between two rays), dead-reckoned
+            with the closing speed (bambi/bf_brake.h, bf_brake_hold_t), s, [0, 5]; 0 = off.
     """
 
     profile: Profile | str = Profile.SPEC
@@ -93,6 +96,7 @@ class AvoidanceParams:
     brake_accel_frac: float = float(_D.brake_accel_frac)
     brake_unseen: bool = bool(_D.brake_unseen)
     dist_tau_s: float = float(_D.dist_tau_s)
+    hold_s: float = _D.hold_us * 1e-6
 
     def __post_init__(self) -> None:
         try:
@@ -113,6 +117,9 @@ class AvoidanceParams:
         for name in ("timeout_s", "fade_s"):
             if not 0.0 <= getattr(self, name) <= 4294.0:
                 raise ConfigError(f"{name}: must be in [0, 4294] s")
+        if not 0.0 <= self.hold_s <= lib.BF_AVOIDANCE_HOLD_MAX_US * 1e-6:
+            raise ConfigError(f"hold_s: must be in [0, {lib.BF_AVOIDANCE_HOLD_MAX_US * 1e-6:g}] s "
+                              f"(0 = off), got {self.hold_s!r}")
         check(lib.bf_avoidance_config_check(self.to_c()))
 
     def to_c(self) -> Any:
@@ -136,6 +143,7 @@ class AvoidanceParams:
         cfg.brake_accel_frac = self.brake_accel_frac
         cfg.brake_unseen = 1 if self.brake_unseen else 0
         cfg.dist_tau_s = self.dist_tau_s
+        cfg.hold_us = int(round(self.hold_s * 1e6))
         return cfg
 
     @property

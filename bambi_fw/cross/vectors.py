@@ -24,7 +24,7 @@ from bambi_fw.cross.errors import CrossCheckError
 
 MAGIC = 0x56584642  # "BFXV", BF_XV_MAGIC
 OUT_MAGIC = 0x4F584642  # "BFXO", BF_XV_OUT_MAGIC
-VERSION = 2  # BF_XV_VERSION
+VERSION = 3  # BF_XV_VERSION
 OPT_NO_INGEST = 1
 OPT_NO_VEL = 2
 NOT_CALLED = 0x7FFFFFFF  # BF_XV_NOT_CALLED
@@ -53,7 +53,7 @@ _CFG_FIELDS = [
     ("tilt_max_rad", "<f4"), ("thr_max", "<f4"), ("approach_gain", "<f4"),
     ("hover_thrust", "<f4"), ("d_keep_m", "<f4"), ("delay_s", "<f4"), ("gamma_per_s", "<f4"),
     ("gamma_clear_per_s", "<f4"), ("brake_accel_frac", "<f4"), ("brake_unseen", "<i4"),
-    ("dist_tau_s", "<f4"),
+    ("dist_tau_s", "<f4"), ("hold_us", "<u4"),
 ]
 CONFIG_DTYPE = np.dtype({
     "names": [f[0] for f in _CFG_FIELDS],
@@ -91,7 +91,7 @@ STATS_DTYPE = np.dtype([
 ])
 # The C side asserts the same sizes (bf_xv.h); the runner also checks them in the header.
 assert (HEADER_DTYPE.itemsize, SEQ_DTYPE.itemsize, CYCLE_DTYPE.itemsize,
-        OUT_DTYPE.itemsize, STATS_DTYPE.itemsize) == (32, 80, 216, 112, 608)
+        OUT_DTYPE.itemsize, STATS_DTYPE.itemsize) == (32, 84, 216, 112, 608)
 
 
 @dataclass
@@ -271,6 +271,16 @@ def _configs(rng: np.random.Generator, n: int) -> np.ndarray:
     cfg["dist_tau_s"] = np.where(rng.random(n) < 0.35, np.float32(0.0),
                                  _mix(rng, n, 0.5, 0.01, 3.0, (1e-3, 10.0)))
     return cfg
+
+
+def _holds(rng: np.random.Generator, cfg: np.ndarray, valid: np.ndarray) -> None:
+    """The hold (off by default) on in half the valid configurations, from a scan period to
+    its 5 s limit. Drawn last, from its own stream, so that it leaves every other draw as
+    it was before the hold existed."""
+    n = len(cfg)
+    hold = _pick(rng, n, [0, 300000, 1000000, 5000000, -1], [0.5, 0.1, 0.2, 0.05, 0.15])
+    hold = np.where(hold < 0, rng.integers(1, 5_000_001, n), hold)
+    cfg["hold_us"] = np.where(valid, hold, cfg["hold_us"])
 
 
 #: invalid configurations, one field each: (field, values, the profile forced or None)
@@ -590,6 +600,7 @@ def generate(n_vectors: int, seed: int = 1, min_len: int = 16, max_len: int = 25
     geo = _geometry(rng, len(lengths))
     observer = (cfg["profile"] == PROFILE_SPEC) & (cfg["dist_tau_s"] > 0)
     cycles = _cycles(rng, lengths.astype(np.int64), geo, scene, cfg["d_keep_m"], observer)
+    _holds(np.random.default_rng([seed, 330]), seqs["cfg"], valid)
     return VectorSet(seqs=seqs, cycles=cycles, seed=seed, scene=scene)
 
 

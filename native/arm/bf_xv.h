@@ -25,7 +25,7 @@
 
 #define BF_XV_MAGIC 0x56584642u   /**< "BFXV" */
 #define BF_XV_OUT_MAGIC 0x4f584642u /**< "BFXO" */
-#define BF_XV_VERSION 2u
+#define BF_XV_VERSION 3u
 
 #define BF_XV_OPT_NO_INGEST 1u  /**< no scan this cycle: thrust/apply only (timeouts) */
 #define BF_XV_OPT_NO_VEL 2u     /**< call thrust with vel_ned = NULL */
@@ -120,7 +120,7 @@ typedef struct {
 } bf_xv_stats_t;
 
 _Static_assert(sizeof(bf_xv_header_t) == 32, "bf_xv_header_t layout");
-_Static_assert(sizeof(bf_xv_seq_t) == 80, "bf_xv_seq_t layout");
+_Static_assert(sizeof(bf_xv_seq_t) == 84, "bf_xv_seq_t layout");
 _Static_assert(sizeof(bf_xv_cycle_t) == 216, "bf_xv_cycle_t layout");
 _Static_assert(sizeof(bf_xv_out_t) == 112, "bf_xv_out_t layout");
 _Static_assert(sizeof(bf_xv_stats_t) == 608, "bf_xv_stats_t layout");

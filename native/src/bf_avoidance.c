@@ -26,6 +26,7 @@ bf_status_t bf_avoidance_config_default(bf_avoidance_config_t *cfg_out)
     cfg_out->brake_accel_frac = 0.7f;
     cfg_out->brake_unseen = 1;
     cfg_out->dist_tau_s = 0.5f;
+    cfg_out->hold_us = 0u;
     return BF_OK;
 }
 
@@ -47,7 +48,7 @@ static bf_status_t bf_brake_config_check(const bf_avoidance_config_t *cfg)
                    bf_in_range(cfg->gamma_clear_per_s, 0.0f, 100.0f) && cfg->gamma_clear_per_s > 0.0f &&
                    bf_in_range(cfg->brake_accel_frac, 0.0f, 1.0f) && cfg->brake_accel_frac > 0.0f &&
                    (cfg->brake_unseen == 0 || cfg->brake_unseen == 1) &&
-                   bf_in_range(cfg->dist_tau_s, 0.0f, 10.0f);
+                   bf_in_range(cfg->dist_tau_s, 0.0f, 10.0f) && cfg->hold_us <= BF_AVOIDANCE_HOLD_MAX_US;
     if (!ok) {
         return BF_ERR_CONFIG_BRAKE;
     }
@@ -143,6 +144,8 @@ bf_status_t bf_avoidance_init(bf_avoidance_t *av, const bf_avoidance_config_t *c
     }
     av->brake_e_clear = BF_BRAKE_FAR;
     av->brake_e_min = BF_BRAKE_FAR;
+    const float no_turn[2] = {1.0f, 0.0f};
+    bf_brake_hold_reset(&av->hold, no_turn);
     av->dmax_m = 0.0f;
     av->rep_range_m = 0.0f;
     av->dir_ned[0] = av->dir_ned[1] = 0.0f;
@@ -231,8 +234,32 @@ static void bf_ingest_magnitude(bf_avoidance_t *av, float nearest_cm)
     av->magnitude = w > 0.0f ? av->cfg.gain * w : 0.0f;
 }
 
+/* Held readings stand in for this scan's where nearer (bf_brake_hold_t). A rebuilt
+ * table has other elements in other directions, so it drops every hold. */
+static void bf_ingest_hold(bf_avoidance_t *av, uint64_t now_us, int32_t rebuilt)
+{
+    bf_brake_hold_t *h = &av->hold;
+    if (av->cfg.hold_us == 0u) {
+        h->used = 0;
+        return;
+    }
+    if (rebuilt) {
+        bf_brake_hold_reset(h, av->scan_rot);
+    } else {
+        bf_brake_hold_check_turn(h, av->scan_rot);
+    }
+    float v_msg[2] = {0.0f, 0.0f};
+    if (av->have_vel) {
+        bf_unrotate(av->scan_rot, av->vel_ne[0], av->vel_ne[1], v_msg);
+    }
+    const float lowest = bf_brake_hold_apply(h, av->brake_e, av->brake_e_clear, av->table.dir_x,
+                                             av->table.dir_y, v_msg, now_us, av->cfg.hold_us,
+                                             av->brake.d_keep_m);
+    av->brake_e_min = lowest < av->brake_e_min ? lowest : av->brake_e_min;
+}
+
 static void bf_ingest_spec(bf_avoidance_t *av, const bf_obstacle_msg_t *msg, float yaw_rad,
-                           bf_obstacle_scan_t *scan)
+                           uint64_t now_us, int32_t rebuilt, bf_obstacle_scan_t *scan)
 {
     const bf_brake_params_t *b = &av->brake;
     bf_obstacle_dist_map_t map;
@@ -250,6 +277,7 @@ static void bf_ingest_spec(bf_avoidance_t *av, const bf_obstacle_msg_t *msg, flo
     av->brake_e_min = scan->valid_count > 0u ? map.scale_per_cm * scan->nearest_cm + map.offset
                                              : BF_BRAKE_FAR;
     bf_scan_rotation(msg, BF_PROFILE_SPEC, yaw_rad, av->scan_rot);
+    bf_ingest_hold(av, now_us, rebuilt);
     float sum_ned[2];
     bf_rotate(av->scan_rot, scan->sum_x, scan->sum_y, sum_ned);
     const float norm = bf_math_sqrt(sum_ned[0] * sum_ned[0] + sum_ned[1] * sum_ned[1]);
@@ -307,12 +335,12 @@ bf_status_t bf_avoidance_ingest(bf_avoidance_t *av, const bf_obstacle_msg_t *msg
     if (st != BF_OK) {
         return st; /* a rejected scan must not change anything, not even the report */
     }
-    bf_obstacle_table_update(&av->table, msg, bf_layout(av->cfg.profile));
+    const int32_t rebuilt = bf_obstacle_table_update(&av->table, msg, bf_layout(av->cfg.profile));
     bf_obstacle_scan_t scan;
     av->dmax_m = (float)msg->max_distance_cm * 0.01f;
     av->rep_range_m = av->dmax_m;
     if (av->cfg.profile == BF_PROFILE_SPEC) {
-        bf_ingest_spec(av, msg, yaw_rad, &scan);
+        bf_ingest_spec(av, msg, yaw_rad, now_us, rebuilt, &scan);
     } else if (av->cfg.profile == BF_PROFILE_EQ2018) {
         bf_ingest_eq2018(av, msg, yaw_rad, &scan);
     } else {
@@ -321,7 +349,8 @@ bf_status_t bf_avoidance_ingest(bf_avoidance_t *av, const bf_obstacle_msg_t *msg
     av->have_scan = 1u;
     av->last_ingest_us = now_us;
     av->report.valid_count = scan.valid_count;
-    av->report.flags &= ~BF_AVOIDANCE_FLAG_NO_DATA;
+    av->report.flags &= ~(BF_AVOIDANCE_FLAG_NO_DATA | BF_AVOIDANCE_FLAG_HELD);
+    av->report.flags |= av->hold.used > 0 ? BF_AVOIDANCE_FLAG_HELD : 0u;
     const bf_status_t out = scan.valid_count > 0u ? BF_OK : BF_INFO_NO_VALID;
     av->report.last_status = out;
     return out;

@@ -438,3 +438,55 @@ int32_t bf_brake_cannot_act(const bf_brake_params_t *p, float e_min, float e_cle
     const float t_norm = bf_math_sqrt(thrust[0] * thrust[0] + thrust[1] * thrust[1]);
     return t_norm * 1.00001f <= lowest;
 }
+
+void bf_brake_hold_reset(bf_brake_hold_t *h, const float rot[2])
+{
+    for (int j = 0; j < BF_OBSTACLE_MAX_ELEMENTS; ++j) {
+        h->e_m[j] = BF_BRAKE_FAR;
+        h->seen_us[j] = 0u;
+    }
+    h->rot[0] = rot[0];
+    h->rot[1] = rot[1];
+    h->used = 0;
+}
+
+void bf_brake_hold_check_turn(bf_brake_hold_t *h, const float rot[2])
+{
+    /* cos of the turn: the dot product of the two unit rotations */
+    const float c = h->rot[0] * rot[0] + h->rot[1] * rot[1];
+    if (c < BF_BRAKE_HOLD_MIN_COS) {
+        bf_brake_hold_reset(h, rot);
+    }
+}
+
+float bf_brake_hold_apply(bf_brake_hold_t *h, float *e, float e_clear, const float *dir_x,
+                          const float *dir_y, const float vel[2], uint64_t now_us,
+                          uint32_t hold_us, float d_keep_m)
+{
+    float lowest = BF_BRAKE_FAR;
+    int32_t used = 0;
+    for (int j = 0; j < BF_OBSTACLE_MAX_ELEMENTS; ++j) {
+        if (h->e_m[j] < BF_BRAKE_FAR) {
+            const uint64_t age_us = now_us - h->seen_us[j];
+            if (age_us <= (uint64_t)hold_us) {
+                const float c = vel[0] * dir_x[j] + vel[1] * dir_y[j];
+                const float travel_m = (c > 0.0f ? c : 0.0f) * ((float)age_us * 1.0e-6f);
+                float held = h->e_m[j] - travel_m;
+                held = held > -d_keep_m ? held : -d_keep_m;
+                if (held < e[j]) {
+                    e[j] = held;
+                    lowest = held < lowest ? held : lowest;
+                    ++used;
+                    continue;
+                }
+            }
+            h->e_m[j] = BF_BRAKE_FAR;
+        }
+        if (e[j] < e_clear) {
+            h->e_m[j] = e[j];
+            h->seen_us[j] = now_us;
+        }
+    }
+    h->used = used;
+    return lowest;
+}

@@ -91,14 +91,14 @@ static void bf_table_fill_thesis2018(bf_obstacle_table_t *t, float inc_deg)
     }
 }
 
-void bf_obstacle_table_update(bf_obstacle_table_t *table, const bf_obstacle_msg_t *msg, int32_t layout)
+int32_t bf_obstacle_table_update(bf_obstacle_table_t *table, const bf_obstacle_msg_t *msg, int32_t layout)
 {
     const int spec = layout == BF_OBSTACLE_LAYOUT_SPEC;
     const float inc = spec ? bf_obstacle_increment_deg(msg) : (float)msg->increment_deg;
     const float off = spec ? msg->angle_offset_deg : 0.0f;
     if (table->key_layout == layout && bf_same_bits(table->key_increment_deg, inc) &&
         bf_same_bits(table->key_offset_deg, off)) {
-        return;
+        return 0;
     }
     if (spec) {
         bf_table_fill_spec(table, inc, off);
@@ -108,6 +108,7 @@ void bf_obstacle_table_update(bf_obstacle_table_t *table, const bf_obstacle_msg_
     table->key_layout = layout;
     table->key_increment_deg = inc;
     table->key_offset_deg = off;
+    return 1;
 }
 
 /* Valid readings are d == 0 (touching) or lo <= d <= hi, tested as one unsigned

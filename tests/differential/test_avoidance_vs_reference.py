@@ -32,7 +32,7 @@ import pytest
 from bambi_fw import reference as ref
 from bambi_fw.avoidance import Avoidance, AvoidanceParams
 from bambi_fw.status import Status
-from tests.messages import random_cycle_inputs, random_messages
+from tests.messages import random_cycle_inputs, random_messages, steady_runs
 
 # BAMBI_DIFF_MESSAGES: smaller for the mutation runs (tests/mutation), full size otherwise
 N_MESSAGES = int(os.environ.get("BAMBI_DIFF_MESSAGES", "100000"))
@@ -51,6 +51,9 @@ CASES = [
     pytest.param(dict(profile="spec", gain=1.3, timeout_s=0.3, fade_s=0.0, delay_s=0.1,
                       brake_accel_frac=1.0, gamma_clear_per_s=2.0, dist_tau_s=0.0), 2e-5,
                  id="spec-no-fade"),
+    # the hold, long enough to span several scans of the random stream (tests/messages.py)
+    pytest.param(dict(profile="spec", gain=0.9, hold_s=0.25, dist_tau_s=0.0), 2e-5,
+                 id="spec-hold"),
     pytest.param(dict(profile="eq2018", gain=1.0), 2e-5, id="eq2018-unfiltered"),
     pytest.param(dict(profile="eq2018", gain=0.7, filter_cutoff_hz=3.0, approach_gain=0.5), 2e-4,
                  id="eq2018-filtered-approach"),
@@ -69,6 +72,8 @@ def test_c_matches_reference(kw: dict, rtol: float) -> None:
     rng = np.random.default_rng(zlib.crc32(repr(sorted(kw.items())).encode()))
     msgs = random_messages(rng, N_MESSAGES)
     yaw, t_us, sp, vel = random_cycle_inputs(rng, N_MESSAGES)
+    if kw.get("hold_s", 0.0) > 0:
+        msgs, yaw = steady_runs(rng, msgs, yaw)
 
     out = Avoidance(AvoidanceParams(**kw)).batch(msgs, yaw, t_us, sp, vel)
     r = ref.run(msgs, yaw.astype(np.float64), t_us, _params(kw), sp.astype(np.float64),
@@ -116,6 +121,11 @@ def test_c_matches_reference(kw: dict, rtol: float) -> None:
               f"the tolerance: {int((over & fragile).sum())}; worst ratio elsewhere "
               f"{ratio[~fragile].max():.3f}")
         assert braked_share > 0.1, "the braking layer is hardly exercised"
+        if kw.get("hold_s", 0.0) > 0:
+            held = r.scan.held_count[r.scan.accepted]
+            print(f"a held reading stood in for the scan's in {np.mean(held > 0):.1%} of scans "
+                  f"({held.mean():.1f} elements on average)")
+            assert np.mean(held > 0) > 0.2, "the hold is hardly exercised"
         braked_c = (out.status[:, 2] >= 0) & r.braked
         assert braked_c.sum() > 0
         assert (over & fragile).sum() <= 2e-3 * N_MESSAGES

@@ -191,6 +191,7 @@ def _brake_case(vs: VectorSet, out: np.ndarray, k: int) -> str | None:
 def test_braking_vectors_reach_every_branch_of_the_solver(run20k) -> None:
     # GIVEN spec cycles that brake on the scan they ingest, without the disturbance
     # observer (its estimate, which the layer adds to the setpoint, is not in the report)
+    # and without a held reading standing in for the scan's
     vs, out = run20k
     prof = _per_cycle(vs, vs.seqs["cfg"]["profile"])
     observer = _per_cycle(vs, vs.seqs["cfg"]["dist_tau_s"]) > 0
@@ -199,7 +200,7 @@ def test_braking_vectors_reach_every_branch_of_the_solver(run20k) -> None:
              & (out["ingest_status"] != 0x7FFFFFFF) & (out["thrust_status"] == 0)
              & (out["apply_status"] >= 0) & (c["thrust_dt_us"] == 0)
              & ((c["opts"] & OPT_NO_VEL) == 0) & ((out["flags"] & FLAG_BRAKING) != 0)
-             & ~observer)
+             & ~observer & ((out["flags"] & int(lib.BF_AVOIDANCE_FLAG_HELD)) == 0))
     idx = np.flatnonzero(fresh)
     cases = [_brake_case(vs, out, int(k)) for k in idx]
     # THEN re-solving reproduces the module's correction, and the solver's outcomes occur:
@@ -239,7 +240,7 @@ def test_an_old_vector_file_is_refused(tmp_path) -> None:
     raw = bytearray(vs.to_bytes())
     raw[4:8] = (1).to_bytes(4, "little")  # version 1
     (tmp_path / "old.bin").write_bytes(bytes(raw))
-    with pytest.raises(Exception, match="version-2"):
+    with pytest.raises(Exception, match="version-3"):
         VectorSet.read(tmp_path / "old.bin")
 
 
@@ -257,7 +258,9 @@ def test_compare_bits_finds_a_flipped_bit() -> None:
 
 def test_reference_comparison_catches_a_wrong_braking_correction() -> None:
     # GIVEN a clean run, and the same run with every braking correction 1 % too large
+    # (without the hold, whose boxed-in cycles carry wide tolerances; next test)
     vs = generate(6000, seed=4)
+    vs.seqs["cfg"]["hold_us"] = 0
     good = run_cffi(vs)
     clean = compare.compare_reference(vs, good)
     assert clean.ok
@@ -270,6 +273,24 @@ def test_reference_comparison_catches_a_wrong_braking_correction() -> None:
     assert clean.n_brake_strict > 200
     assert res.n_mismatch > 0.5 * clean.n_brake_strict
     assert braked[res.first] and "braking" in res.reason
+
+
+def test_reference_comparison_sees_the_hold() -> None:
+    # GIVEN spec sequences with the hold on, run by the module
+    vs = generate(6000, seed=4)
+    cfg = vs.seqs["cfg"]
+    on = (cfg["profile"] == PROFILE_SPEC) & (cfg["hold_us"] > 0)
+    assert on.sum() >= 3
+    run = run_cffi(vs)
+    held = (run.out["flags"] & int(lib.BF_AVOIDANCE_FLAG_HELD)) != 0
+    assert held.sum() > 200
+    # WHEN the reference is told the hold was off
+    blind = VectorSet(seqs=vs.seqs.copy(), cycles=vs.cycles, seed=vs.seed, scene=vs.scene)
+    blind.seqs["cfg"]["hold_us"] = 0
+    # THEN it disagrees with the module, while the true configuration agrees
+    assert compare.compare_reference(vs, run).ok
+    res = compare.compare_reference(blind, run)
+    assert res.n_mismatch > 50 and "braking" in res.reason
 
 
 def _one_sequence(cfg_fields: dict, msg_fields: dict, n: int, vel: tuple, sp: tuple) -> VectorSet:

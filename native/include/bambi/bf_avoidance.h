@@ -65,11 +65,14 @@ typedef enum {
 #define BF_AVOIDANCE_FLAG_PROFILE_EQ2018 64u
 #define BF_AVOIDANCE_FLAG_BRAKE_INFEASIBLE 128u /**< the braking bounds cannot all be met (boxed in) */
 #define BF_AVOIDANCE_FLAG_BEARING_VALID 256u /**< obstacle_bearing_rad holds a direction (not on the wire) */
+#define BF_AVOIDANCE_FLAG_HELD 512u /**< a held reading stood in for the last scan's (not on the wire) */
 
 #define BF_AVOIDANCE_THESIS2018_GAIN 0.5f   /**< hard-coded gain of the original patch */
 #define BF_AVOIDANCE_GRAVITY_M_S2 9.80665f
 #define BF_AVOIDANCE_MAX_SPEED_M_S 1000.0f  /**< larger |velocity| components are rejected */
 #define BF_AVOIDANCE_MIN_DISTANCE_M 0.01f   /**< magnitude uses max(d_filtered, this) */
+/** Largest hold_us accepted, us. */
+#define BF_AVOIDANCE_HOLD_MAX_US 5000000u
 /** spec: apply() adds at most this many thr_max of repulsion to the setpoint (the saturation
  *  leaves at most thr_max anyway; a repulsion of hundreds would only cost the braking layer
  *  its precision). The thrust() output and the report keep the full eq. 3.12 magnitude. */
@@ -105,6 +108,9 @@ typedef struct {
     float dist_tau_s;            /**< time constant of the disturbance observer (wind, drag: the
                                       acceleration the thrust does not explain), s, [0, 10];
                                       0 = off; default 0.5 */
+    uint32_t hold_us;            /**< braking layer: how long an element's nearest obstacle reading
+                                      is held when later scans miss it (thin obstacles between
+                                      rays; bf_brake_hold_t), us, [0, 5000000]; 0 = off (default) */
 } bf_avoidance_config_t;
 
 /** What one cycle did; mirrors the COLLISION_AVOIDANCE_STATUS message. */
@@ -131,6 +137,7 @@ typedef struct {
     bf_avoidance_report_t report;
     bf_brake_params_t brake;
     float brake_e[BF_OBSTACLE_MAX_ELEMENTS]; /**< per element of the last scan: d_j - d_keep, m */
+    bf_brake_hold_t hold;    /**< held readings of thin obstacles (spec, hold_us > 0) */
     float brake_e_clear;     /**< max_distance - d_keep of the last scan, m */
     float brake_e_min;       /**< nearest valid reading of the last scan - d_keep, m */
     float tan_tilt_max;

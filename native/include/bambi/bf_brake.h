@@ -68,6 +68,33 @@
 /** Lines of the active-set search (the most violated bound's, then the bounds that replace it). */
 #define BF_BRAKE_MAX_SWITCHES 4
 
+/** Hold: at most this turn of the message frame (body-frame scans: yaw) between the scan
+ *  that saw a held reading and the current one; a larger turn drops every hold, rad. */
+#define BF_BRAKE_HOLD_MAX_TURN_RAD 0.0436332313f /* 2.5 deg, half the finest 5 deg element */
+/** cos(BF_BRAKE_HOLD_MAX_TURN_RAD) (what the test compares with). */
+#define BF_BRAKE_HOLD_MIN_COS 0.999048222f
+
+/**
+ * The layer's memory of thin obstacles. A sparse scan (40 rays 9 deg apart, say) returns a
+ * pole or a lattice member only while it lies on a ray: as the vehicle moves, a member seen
+ * at 1 m one scan falls between two rays the next, and a layer that forgets it lets the
+ * vehicle accelerate into it. So each element keeps its nearest obstacle reading for
+ * hold_us and, where that is nearer than the current reading, the held one stands in for
+ * it, dead-reckoned to the present:
+ *   e_held(t) = max(e_seen - c_j (t - t_seen), -d_keep),   c_j = max(0, v . u_j),
+ * with v the velocity of the last thrust call (0 before there is one) and u_j the element
+ * direction. One candidate per element: a new obstacle reading replaces it when nearer
+ * than (or as near as) its dead-reckoned value, and it is dropped when older than hold_us
+ * or when not used. Every hold is dropped when the element table is rebuilt or the frame
+ * turned by more than BF_BRAKE_HOLD_MAX_TURN_RAD since the holds' reference was set.
+ */
+typedef struct {
+    float e_m[BF_OBSTACLE_MAX_ELEMENTS];        /**< held d - d_keep, m; BF_BRAKE_FAR = none */
+    uint64_t seen_us[BF_OBSTACLE_MAX_ELEMENTS]; /**< receive time of the held reading, us */
+    float rot[2];                               /**< frame -> NED (cos, sin) of the holds */
+    int32_t used;                               /**< elements a hold stood in for, last scan */
+} bf_brake_hold_t;
+
 /** Derived constants of the layer (bf_brake_params_init). */
 typedef struct {
     float d_keep_m;          /**< distance to keep from every obstacle, m */
@@ -121,5 +148,28 @@ int32_t bf_brake_solve(const bf_brake_params_t *p, const float *e, float e_clear
 int32_t bf_brake_cannot_act(const bf_brake_params_t *p, float e_min, float e_clear,
                             int32_t include_clear, const float vel[2], const float thrust[2],
                             float tau_s);
+
+/** Drop every hold and take rot (frame -> NED, cos, sin) as the reference. */
+void bf_brake_hold_reset(bf_brake_hold_t *h, const float rot[2]);
+
+/** Drop every hold if rot has turned by more than BF_BRAKE_HOLD_MAX_TURN_RAD from the
+ *  holds' reference (and take rot as the new one). */
+void bf_brake_hold_check_turn(bf_brake_hold_t *h, const float rot[2]);
+
+/**
+ * Let held readings stand in for this scan's (see bf_brake_hold_t) and update the holds.
+ * @param e        per element, d_j - d_keep (m) or BF_BRAKE_FAR, as bf_brake_solve takes
+ *                 it; changed in place where a hold is nearer
+ * @param e_clear  max_distance - d_keep (m): readings at or above it are not held
+ * @param dir_x, dir_y  element unit vectors, message frame
+ * @param vel      velocity, message frame, m/s [2]
+ * @param now_us   receive time of this scan, us
+ * @param hold_us  how long a reading is held, us (0: nothing is held; holds are dropped)
+ * @param d_keep_m the dead-reckoned value is kept at or above -d_keep_m (distance 0)
+ * @return the smallest e of the held readings used (BF_BRAKE_FAR if none)
+ */
+float bf_brake_hold_apply(bf_brake_hold_t *h, float *e, float e_clear, const float *dir_x,
+                          const float *dir_y, const float vel[2], uint64_t now_us,
+                          uint32_t hold_us, float d_keep_m);
 
 #endif /* BAMBI_BF_BRAKE_H */

@@ -87,8 +87,9 @@ bf_status_t bf_obstacle_check(const bf_obstacle_msg_t *msg, int32_t layout);
 /** Increment the spec profile uses, deg (increment_f if non-zero, else increment). */
 float bf_obstacle_increment_deg(const bf_obstacle_msg_t *msg);
 
-/** (Re)build the element direction table if the increment/offset/layout changed. */
-void bf_obstacle_table_update(bf_obstacle_table_t *table, const bf_obstacle_msg_t *msg, int32_t layout);
+/** (Re)build the element direction table if the increment/offset/layout changed.
+ *  @return 1 if it was rebuilt, 0 if it was kept */
+int32_t bf_obstacle_table_update(bf_obstacle_table_t *table, const bf_obstacle_msg_t *msg, int32_t layout);
 
 /**
  * Spec-profile scan: w_j = max(0, R/d_j - 1) for every valid element (eq. 3.12 with the

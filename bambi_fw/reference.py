@@ -500,8 +500,8 @@ def _hold(sc: RefScan, msgs: np.ndarray, yaw: np.ndarray, t_us: np.ndarray,
     hold_s, counted down by what the vehicle has closed in since:
         d_held = max(d_seen - max(0, v . u_j) (t - t_seen), 0),
     v the velocity of the last accepted thrust call before the scan. It stands in for the
-    scan's braking distance where it is nearer (and then counts as an obstacle, not as a
-    "no obstacle" reading). One candidate per element: a reading replaces it when at least
+    scan's braking distance where it is nearer and within the scan's max_distance (and then
+    counts as an obstacle, not as a "no obstacle" reading). One candidate per element: a reading replaces it when at least
     as near as its counted-down value; it goes when older than hold_s or not used. All go
     when the element table is rebuilt (the increment or offset changed) or when the frame
     has turned by more than 2.5 deg from where they were seen (body-frame scans: yaw)."""
@@ -538,7 +538,7 @@ def _hold(sc: RefScan, msgs: np.ndarray, yaw: np.ndarray, t_us: np.ndarray,
             u = np.stack([np.cos(sc.bearing_rad[k]), np.sin(sc.bearing_rad[k])], axis=1)
             closing = np.maximum(u @ v, 0.0)
             counted = np.where(live, np.maximum(held - closing * age * 1e-6, 0.0), np.inf)
-        use = counted < np.where(np.isfinite(d), d, np.inf)
+        use = (counted < np.where(np.isfinite(d), d, np.inf)) & (counted < sc.dmax_m[k])
         held = np.where(use, held, np.nan)
         fresh = obstacle & ~use
         held = np.where(fresh, d, held)

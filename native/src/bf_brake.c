@@ -473,7 +473,9 @@ float bf_brake_hold_apply(bf_brake_hold_t *h, float *e, float e_clear, const flo
                 const float travel_m = (c > 0.0f ? c : 0.0f) * ((float)age_us * 1.0e-6f);
                 float held = h->e_m[j] - travel_m;
                 held = held > -d_keep_m ? held : -d_keep_m;
-                if (held < e[j]) {
+                /* beyond this scan's range it would claim more than the sensor can see
+                 * (and count as a "no obstacle" reading there): dropped */
+                if (held < e[j] && held < e_clear) {
                     e[j] = held;
                     lowest = held < lowest ? held : lowest;
                     ++used;

@@ -83,7 +83,8 @@
  * it, dead-reckoned to the present:
  *   e_held(t) = max(e_seen - c_j (t - t_seen), -d_keep),   c_j = max(0, v . u_j),
  * with v the velocity of the last thrust call (0 before there is one) and u_j the element
- * direction. One candidate per element: a new obstacle reading replaces it when nearer
+ * direction, as long as it is within this scan's range (below e_clear; else it is dropped).
+ * One candidate per element: a new obstacle reading replaces it when nearer
  * than (or as near as) its dead-reckoned value, and it is dropped when older than hold_us
  * or when not used. Every hold is dropped when the element table is rebuilt or the frame
  * turned by more than BF_BRAKE_HOLD_MAX_TURN_RAD since the holds' reference was set.

@@ -76,9 +76,11 @@ STATUS_ERRORS: dict[int, tuple[type[BambiError], str]] = {
     ),
     int(lib.BF_ERR_CONFIG_BRAKE): (
         ConfigError,
-        "d_keep_m/delay_s/gamma_per_s/gamma_clear_per_s/brake_accel_frac/brake_unseen/dist_tau_s: need "
+        "d_keep_m/delay_s/gamma_per_s/gamma_clear_per_s/brake_accel_frac/brake_unseen/dist_tau_s/"
+        "hold_s/hold_travel_m: need "
         "d_keep_m in [0, 20], delay_s in [0, 5], gamma_per_s and gamma_clear_per_s in (0, 100], "
-        "brake_accel_frac in (0, 1], brake_unseen 0/1, dist_tau_s in [0, 10], and (spec) "
+        "brake_accel_frac in (0, 1], brake_unseen 0/1, dist_tau_s in [0, 10], hold_s in [0, 5], "
+        "hold_travel_m in [0, 20], and (spec) "
         "hover_thrust < thr_max so that there is thrust left to brake with",
     ),
     int(lib.BF_ERR_APPLY_NOT_FINITE): (

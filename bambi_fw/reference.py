@@ -63,7 +63,8 @@ class RefParams:
     brake_accel_frac: float = 0.7
     brake_unseen: bool = True
     dist_tau_s: float = 0.5
-    hold_s: float = 0.0
+    hold_s: float = 1.0
+    hold_travel_m: float = 0.5
 
     @property
     def brake_accel_m_s2(self) -> float:
@@ -497,7 +498,8 @@ def _hold(sc: RefScan, msgs: np.ndarray, yaw: np.ndarray, t_us: np.ndarray,
     """The braking layer's hold (bambi/bf_brake.h, bf_brake_hold_t), scan by scan.
 
     Per element, the nearest obstacle reading (distance below max_distance) of the last
-    hold_s, counted down by what the vehicle has closed in since:
+    hold_s, and of the last hold_travel_m flown (|v| times its age), counted down by what the
+    vehicle has closed in since:
         d_held = max(d_seen - max(0, v . u_j) (t - t_seen), 0),
     v the velocity of the last accepted thrust call before the scan. It stands in for the
     scan's braking distance where it is nearer and within the scan's max_distance (and then
@@ -531,10 +533,11 @@ def _hold(sc: RefScan, msgs: np.ndarray, yaw: np.ndarray, t_us: np.ndarray,
         d = dist[k]
         obstacle = np.isfinite(d) & ~clear[k]
         age = t_us[k] - seen
-        live = np.isfinite(held) & (age <= hold_us)
+        v = vel[last_thr, :2] if (vel is not None and last_thr >= 0) else np.zeros(2)
+        live = (np.isfinite(held) & (age <= hold_us)
+                & (np.hypot(v[0], v[1]) * age * 1e-6 <= p.hold_travel_m))
         counted = np.full(N, np.inf)
         if live.any():
-            v = vel[last_thr, :2] if (vel is not None and last_thr >= 0) else np.zeros(2)
             u = np.stack([np.cos(sc.bearing_rad[k]), np.sin(sc.bearing_rad[k])], axis=1)
             closing = np.maximum(u @ v, 0.0)
             counted = np.where(live, np.maximum(held - closing * age * 1e-6, 0.0), np.inf)

@@ -76,6 +76,8 @@ class AvoidanceParams:
         hold_s: braking layer: how long an element keeps its nearest obstacle reading when
             later scans miss it (a pole or lattice member between two rays), dead-reckoned
             with the closing speed (bambi/bf_brake.h, bf_brake_hold_t), s, [0, 5]; 0 = off.
+        hold_travel_m: braking layer: a held reading goes once the vehicle has come this far
+            since it was seen (speed x age), m, [0, 20].
     """
 
     profile: Profile | str = Profile.SPEC
@@ -97,6 +99,7 @@ class AvoidanceParams:
     brake_unseen: bool = bool(_D.brake_unseen)
     dist_tau_s: float = float(_D.dist_tau_s)
     hold_s: float = _D.hold_us * 1e-6
+    hold_travel_m: float = float(_D.hold_travel_m)
 
     def __post_init__(self) -> None:
         try:
@@ -120,6 +123,9 @@ class AvoidanceParams:
         if not 0.0 <= self.hold_s <= lib.BF_AVOIDANCE_HOLD_MAX_US * 1e-6:
             raise ConfigError(f"hold_s: must be in [0, {lib.BF_AVOIDANCE_HOLD_MAX_US * 1e-6:g}] s "
                               f"(0 = off), got {self.hold_s!r}")
+        if not 0.0 <= self.hold_travel_m <= lib.BF_AVOIDANCE_HOLD_MAX_TRAVEL_M:
+            raise ConfigError(f"hold_travel_m: must be in [0, {lib.BF_AVOIDANCE_HOLD_MAX_TRAVEL_M:g}] m, "
+                              f"got {self.hold_travel_m!r}")
         check(lib.bf_avoidance_config_check(self.to_c()))
 
     def to_c(self) -> Any:
@@ -144,6 +150,7 @@ class AvoidanceParams:
         cfg.brake_unseen = 1 if self.brake_unseen else 0
         cfg.dist_tau_s = self.dist_tau_s
         cfg.hold_us = int(round(self.hold_s * 1e6))
+        cfg.hold_travel_m = self.hold_travel_m
         return cfg
 
     @property

@@ -221,7 +221,7 @@ def _ref_params(cfg: np.void) -> Any:
         gamma_clear_per_s=float(cfg["gamma_clear_per_s"]),
         brake_accel_frac=float(cfg["brake_accel_frac"]),
         brake_unseen=bool(cfg["brake_unseen"]),
-        hold_s=int(cfg["hold_us"]) * 1e-6,
+        hold_s=int(cfg["hold_us"]) * 1e-6, hold_travel_m=float(cfg["hold_travel_m"]),
     )
 
 

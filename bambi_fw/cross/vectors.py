@@ -53,7 +53,7 @@ _CFG_FIELDS = [
     ("tilt_max_rad", "<f4"), ("thr_max", "<f4"), ("approach_gain", "<f4"),
     ("hover_thrust", "<f4"), ("d_keep_m", "<f4"), ("delay_s", "<f4"), ("gamma_per_s", "<f4"),
     ("gamma_clear_per_s", "<f4"), ("brake_accel_frac", "<f4"), ("brake_unseen", "<i4"),
-    ("dist_tau_s", "<f4"), ("hold_us", "<u4"),
+    ("dist_tau_s", "<f4"), ("hold_us", "<u4"), ("hold_travel_m", "<f4"),
 ]
 CONFIG_DTYPE = np.dtype({
     "names": [f[0] for f in _CFG_FIELDS],
@@ -91,7 +91,7 @@ STATS_DTYPE = np.dtype([
 ])
 # The C side asserts the same sizes (bf_xv.h); the runner also checks them in the header.
 assert (HEADER_DTYPE.itemsize, SEQ_DTYPE.itemsize, CYCLE_DTYPE.itemsize,
-        OUT_DTYPE.itemsize, STATS_DTYPE.itemsize) == (32, 84, 216, 112, 608)
+        OUT_DTYPE.itemsize, STATS_DTYPE.itemsize) == (32, 88, 216, 112, 608)
 
 
 @dataclass
@@ -274,13 +274,16 @@ def _configs(rng: np.random.Generator, n: int) -> np.ndarray:
 
 
 def _holds(rng: np.random.Generator, cfg: np.ndarray, valid: np.ndarray) -> None:
-    """The hold (off by default) on in half the valid configurations, from a scan period to
-    its 5 s limit. Drawn last, from its own stream, so that it leaves every other draw as
-    it was before the hold existed."""
+    """The hold: off in a third of the valid configurations, else from a scan period to its
+    5 s limit, with travel limits from 0 to 20 m (the default 0.5 m in a third). Drawn
+    last, from its own stream, so that it leaves every other draw as it was before the
+    hold existed."""
     n = len(cfg)
-    hold = _pick(rng, n, [0, 300000, 1000000, 5000000, -1], [0.5, 0.1, 0.2, 0.05, 0.15])
+    hold = _pick(rng, n, [0, 300000, 1000000, 5000000, -1], [0.35, 0.1, 0.3, 0.05, 0.2])
     hold = np.where(hold < 0, rng.integers(1, 5_000_001, n), hold)
     cfg["hold_us"] = np.where(valid, hold, cfg["hold_us"])
+    travel = _mix(rng, n, 0.5, 0.05, 5.0, (0.0, 20.0))
+    cfg["hold_travel_m"] = np.where(valid, travel, cfg["hold_travel_m"])
 
 
 #: invalid configurations, one field each: (field, values, the profile forced or None)

@@ -120,7 +120,7 @@ typedef struct {
 } bf_xv_stats_t;
 
 _Static_assert(sizeof(bf_xv_header_t) == 32, "bf_xv_header_t layout");
-_Static_assert(sizeof(bf_xv_seq_t) == 84, "bf_xv_seq_t layout");
+_Static_assert(sizeof(bf_xv_seq_t) == 88, "bf_xv_seq_t layout");
 _Static_assert(sizeof(bf_xv_cycle_t) == 216, "bf_xv_cycle_t layout");
 _Static_assert(sizeof(bf_xv_out_t) == 112, "bf_xv_out_t layout");
 _Static_assert(sizeof(bf_xv_stats_t) == 608, "bf_xv_stats_t layout");

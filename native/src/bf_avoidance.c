@@ -26,7 +26,8 @@ bf_status_t bf_avoidance_config_default(bf_avoidance_config_t *cfg_out)
     cfg_out->brake_accel_frac = 0.7f;
     cfg_out->brake_unseen = 1;
     cfg_out->dist_tau_s = 0.5f;
-    cfg_out->hold_us = 0u;
+    cfg_out->hold_us = 1000000u;
+    cfg_out->hold_travel_m = 0.5f;
     return BF_OK;
 }
 
@@ -48,7 +49,8 @@ static bf_status_t bf_brake_config_check(const bf_avoidance_config_t *cfg)
                    bf_in_range(cfg->gamma_clear_per_s, 0.0f, 100.0f) && cfg->gamma_clear_per_s > 0.0f &&
                    bf_in_range(cfg->brake_accel_frac, 0.0f, 1.0f) && cfg->brake_accel_frac > 0.0f &&
                    (cfg->brake_unseen == 0 || cfg->brake_unseen == 1) &&
-                   bf_in_range(cfg->dist_tau_s, 0.0f, 10.0f) && cfg->hold_us <= BF_AVOIDANCE_HOLD_MAX_US;
+                   bf_in_range(cfg->dist_tau_s, 0.0f, 10.0f) && cfg->hold_us <= BF_AVOIDANCE_HOLD_MAX_US &&
+                   bf_in_range(cfg->hold_travel_m, 0.0f, BF_AVOIDANCE_HOLD_MAX_TRAVEL_M);
     if (!ok) {
         return BF_ERR_CONFIG_BRAKE;
     }
@@ -254,7 +256,7 @@ static void bf_ingest_hold(bf_avoidance_t *av, uint64_t now_us, int32_t rebuilt)
     }
     const float lowest = bf_brake_hold_apply(h, av->brake_e, av->brake_e_clear, av->table.dir_x,
                                              av->table.dir_y, v_msg, now_us, av->cfg.hold_us,
-                                             av->brake.d_keep_m);
+                                             av->cfg.hold_travel_m, av->brake.d_keep_m);
     av->brake_e_min = lowest < av->brake_e_min ? lowest : av->brake_e_min;
 }
 

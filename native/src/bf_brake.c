@@ -461,16 +461,19 @@ void bf_brake_hold_check_turn(bf_brake_hold_t *h, const float rot[2])
 
 float bf_brake_hold_apply(bf_brake_hold_t *h, float *e, float e_clear, const float *dir_x,
                           const float *dir_y, const float vel[2], uint64_t now_us,
-                          uint32_t hold_us, float d_keep_m)
+                          uint32_t hold_us, float travel_max_m, float d_keep_m)
 {
     float lowest = BF_BRAKE_FAR;
     int32_t used = 0;
+    const float speed = bf_math_sqrt(vel[0] * vel[0] + vel[1] * vel[1]);
     for (int j = 0; j < BF_OBSTACLE_MAX_ELEMENTS; ++j) {
         if (h->e_m[j] < BF_BRAKE_FAR) {
             const uint64_t age_us = now_us - h->seen_us[j];
-            if (age_us <= (uint64_t)hold_us) {
+            const float age_s = (float)age_us * 1.0e-6f;
+            /* speed x age: how far the vehicle has come since, at today's speed */
+            if (age_us <= (uint64_t)hold_us && speed * age_s <= travel_max_m) {
                 const float c = vel[0] * dir_x[j] + vel[1] * dir_y[j];
-                const float travel_m = (c > 0.0f ? c : 0.0f) * ((float)age_us * 1.0e-6f);
+                const float travel_m = (c > 0.0f ? c : 0.0f) * age_s;
                 float held = h->e_m[j] - travel_m;
                 held = held > -d_keep_m ? held : -d_keep_m;
                 /* beyond this scan's range it would claim more than the sensor can see

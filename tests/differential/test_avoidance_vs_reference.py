@@ -51,8 +51,9 @@ CASES = [
     pytest.param(dict(profile="spec", gain=1.3, timeout_s=0.3, fade_s=0.0, delay_s=0.1,
                       brake_accel_frac=1.0, gamma_clear_per_s=2.0, dist_tau_s=0.0), 2e-5,
                  id="spec-no-fade"),
-    # the hold, long enough to span several scans of the random stream (tests/messages.py)
-    pytest.param(dict(profile="spec", gain=0.9, hold_s=0.25, dist_tau_s=0.0), 2e-5,
+    # the hold over scans of a steady layout (tests/messages.py), bounded by its time (slow
+    # cycles) or its travel (the random velocities average 3.8 m/s: about 0.26 s)
+    pytest.param(dict(profile="spec", gain=0.9, hold_s=0.5, hold_travel_m=1.0, dist_tau_s=0.0), 2e-5,
                  id="spec-hold"),
     pytest.param(dict(profile="eq2018", gain=1.0), 2e-5, id="eq2018-unfiltered"),
     pytest.param(dict(profile="eq2018", gain=0.7, filter_cutoff_hz=3.0, approach_gain=0.5), 2e-4,

@@ -71,8 +71,9 @@ typedef enum {
 #define BF_AVOIDANCE_GRAVITY_M_S2 9.80665f
 #define BF_AVOIDANCE_MAX_SPEED_M_S 1000.0f  /**< larger |velocity| components are rejected */
 #define BF_AVOIDANCE_MIN_DISTANCE_M 0.01f   /**< magnitude uses max(d_filtered, this) */
-/** Largest hold_us accepted, us. */
+/** Largest hold_us accepted, us, and hold_travel_m, m. */
 #define BF_AVOIDANCE_HOLD_MAX_US 5000000u
+#define BF_AVOIDANCE_HOLD_MAX_TRAVEL_M 20.0f
 /** spec: apply() adds at most this many thr_max of repulsion to the setpoint (the saturation
  *  leaves at most thr_max anyway; a repulsion of hundreds would only cost the braking layer
  *  its precision). The thrust() output and the report keep the full eq. 3.12 magnitude. */
@@ -110,7 +111,9 @@ typedef struct {
                                       0 = off; default 0.5 */
     uint32_t hold_us;            /**< braking layer: how long an element's nearest obstacle reading
                                       is held when later scans miss it (thin obstacles between
-                                      rays; bf_brake_hold_t), us, [0, 5000000]; 0 = off (default) */
+                                      rays; bf_brake_hold_t), us, [0, 5000000]; 0 = off; default 1000000 */
+    float hold_travel_m;         /**< braking layer: a held reading goes once the vehicle has come this far
+                                      since (|v| x age), m, [0, 20]; default 0.5 */
 } bf_avoidance_config_t;
 
 /** What one cycle did; mirrors the COLLISION_AVOIDANCE_STATUS message. */

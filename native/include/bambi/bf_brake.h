@@ -79,14 +79,17 @@
  * pole or a lattice member only while it lies on a ray: as the vehicle moves, a member seen
  * at 1 m one scan falls between two rays the next, and a layer that forgets it lets the
  * vehicle accelerate into it. So each element keeps its nearest obstacle reading for
- * hold_us and, where that is nearer than the current reading, the held one stands in for
- * it, dead-reckoned to the present:
+ * hold_us, or until the vehicle has come travel_max_m since (|v| age: the dead reckoning
+ * below knows the distance along the element, not how the bearing has moved, so a held
+ * reading is only as good as the distance flown since; this keeps a row of trees passed at
+ * speed from leaving phantoms ahead), and where it is nearer than the current reading the
+ * held one stands in for it, dead-reckoned to the present:
  *   e_held(t) = max(e_seen - c_j (t - t_seen), -d_keep),   c_j = max(0, v . u_j),
  * with v the velocity of the last thrust call (0 before there is one) and u_j the element
  * direction, as long as it is within this scan's range (below e_clear; else it is dropped).
  * One candidate per element: a new obstacle reading replaces it when nearer
  * than (or as near as) its dead-reckoned value, and it is dropped when older than hold_us
- * or when not used. Every hold is dropped when the element table is rebuilt or the frame
+ * or farther back than travel_max_m, or when not used. Every hold is dropped when the element table is rebuilt or the frame
  * turned by more than BF_BRAKE_HOLD_MAX_TURN_RAD since the holds' reference was set.
  */
 typedef struct {
@@ -165,12 +168,13 @@ void bf_brake_hold_check_turn(bf_brake_hold_t *h, const float rot[2]);
  * @param dir_x, dir_y  element unit vectors, message frame
  * @param vel      velocity, message frame, m/s [2]
  * @param now_us   receive time of this scan, us
- * @param hold_us  how long a reading is held, us (0: nothing is held; holds are dropped)
+ * @param hold_us  how long a reading is held, us
+ * @param travel_max_m  a reading is held while |vel| age <= this, m
  * @param d_keep_m the dead-reckoned value is kept at or above -d_keep_m (distance 0)
  * @return the smallest e of the held readings used (BF_BRAKE_FAR if none)
  */
 float bf_brake_hold_apply(bf_brake_hold_t *h, float *e, float e_clear, const float *dir_x,
                           const float *dir_y, const float vel[2], uint64_t now_us,
-                          uint32_t hold_us, float d_keep_m);
+                          uint32_t hold_us, float travel_max_m, float d_keep_m);
 
 #endif /* BAMBI_BF_BRAKE_H */

@@ -16,7 +16,9 @@ Conventions (see README "Angles and frames"):
   direction), then the braking layer (bambi/bf_brake.h): per closing element
   h = d - d_keep - v tau - v^2 / (2 a), bound A = k a_max, least-norm correction of the
   most violated bound, then of the vertex with the next one; saturation keeps the
-  braking direction first.
+  braking direction first. Before that, the hold (_hold): an element's nearest obstacle
+  reading of the last hold_s and hold_travel_m stands in for a farther or missing one,
+  counted down by the closing speed.
 - eq2018: obstacle direction = weighted mean of the unit vectors (eq. 3.11), held when it
   vanishes; thrust magnitude K (Dmax / d_f - 1)+ on the filtered nearest distance.
 - thesis2018: element i at i * increment (uint8) counter-clockwise from the body

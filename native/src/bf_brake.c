@@ -470,11 +470,11 @@ float bf_brake_hold_apply(bf_brake_hold_t *h, float *e, float e_clear, const flo
         if (h->e_m[j] < BF_BRAKE_FAR) {
             const uint64_t age_us = now_us - h->seen_us[j];
             const float age_s = (float)age_us * 1.0e-6f;
-            /* speed x age: how far the vehicle has come since, at today's speed */
+            /* speed x age: how far the vehicle has come since (at the current speed) */
             if (age_us <= (uint64_t)hold_us && speed * age_s <= travel_max_m) {
                 const float c = vel[0] * dir_x[j] + vel[1] * dir_y[j];
-                const float travel_m = (c > 0.0f ? c : 0.0f) * age_s;
-                float held = h->e_m[j] - travel_m;
+                const float closed_m = (c > 0.0f ? c : 0.0f) * age_s;
+                float held = h->e_m[j] - closed_m;
                 held = held > -d_keep_m ? held : -d_keep_m;
                 /* beyond this scan's range it would claim more than the sensor can see
                  * (and count as a "no obstacle" reading there): dropped */

@@ -61,11 +61,11 @@ def test_defaults_equal_a_fresh_c_config_default() -> None:
     c = ffi.new("bf_avoidance_config_t *")
     assert lib.bf_avoidance_config_default(c) == 0
     mine = AvoidanceParams().to_c()
-    for name in ("profile", "timeout_us", "fade_us", "brake_unseen"):
+    for name in ("profile", "timeout_us", "fade_us", "brake_unseen", "hold_us"):
         assert getattr(mine, name) == getattr(c, name), name
     for name in ("gain", "filter_sample_rate_hz", "tilt_max_rad", "thr_max", "hover_thrust",
                  "d_keep_m", "delay_s", "gamma_per_s", "gamma_clear_per_s", "brake_accel_frac",
-                 "dist_tau_s"):
+                 "dist_tau_s", "hold_travel_m"):
         assert getattr(mine, name) == getattr(c, name), name
 
 
@@ -83,7 +83,8 @@ def test_brake_unseen_refuses_other_values(given: object) -> None:
         AvoidanceParams(brake_unseen=given)
 
 
-@pytest.mark.parametrize("field", ["gain", "thr_max", "dist_tau_s", "timeout_s"])
+@pytest.mark.parametrize("field", ["gain", "thr_max", "dist_tau_s", "timeout_s", "hold_s",
+                                   "hold_travel_m"])
 @pytest.mark.parametrize(("value", "shown"), [(float("nan"), "nan"), (float("inf"), "inf"),
                                               ("0.5", "'0.5'"), (True, "True"), (None, "None")])
 def test_numeric_params_must_be_finite_numbers(field: str, value: object, shown: str) -> None:

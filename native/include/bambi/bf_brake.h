@@ -78,19 +78,19 @@
  * The layer's memory of thin obstacles. A sparse scan (40 rays 9 deg apart, say) returns a
  * pole or a lattice member only while it lies on a ray: as the vehicle moves, a member seen
  * at 1 m one scan falls between two rays the next, and a layer that forgets it lets the
- * vehicle accelerate into it. So each element keeps its nearest obstacle reading for
- * hold_us, or until the vehicle has come travel_max_m since (|v| age: the dead reckoning
- * below knows the distance along the element, not how the bearing has moved, so a held
- * reading is only as good as the distance flown since; this keeps a row of trees passed at
- * speed from leaving phantoms ahead), and where it is nearer than the current reading the
- * held one stands in for it, dead-reckoned to the present:
+ * vehicle accelerate into it. So each element keeps its nearest obstacle reading, and where
+ * that is nearer than the current reading (unknown, "no obstacle" or farther), the held one
+ * stands in for it, counted down by the closing speed:
  *   e_held(t) = max(e_seen - c_j (t - t_seen), -d_keep),   c_j = max(0, v . u_j),
  * with v the velocity of the last thrust call (0 before there is one) and u_j the element
- * direction, as long as it is within this scan's range (below e_clear; else it is dropped).
- * One candidate per element: a new obstacle reading replaces it when nearer
- * than (or as near as) its dead-reckoned value, and it is dropped when older than hold_us
- * or farther back than travel_max_m, or when not used. Every hold is dropped when the element table is rebuilt or the frame
- * turned by more than BF_BRAKE_HOLD_MAX_TURN_RAD since the holds' reference was set.
+ * direction. The count-down knows the distance along the element, not how the bearing has
+ * moved since, so a held reading is only as good as the distance flown: it goes when older
+ * than hold_us, when |v| (t - t_seen) exceeds travel_max_m (a row of trees passed at speed
+ * would otherwise leave phantoms ahead), when it lies beyond this scan's range (at or
+ * above e_clear), or when a nearer reading replaces it. A new obstacle reading replaces
+ * the candidate when nearer than or as near as its counted-down value. Every hold goes
+ * when the element table is rebuilt or the frame has turned by more than
+ * BF_BRAKE_HOLD_MAX_TURN_RAD from the holds' reference.
  */
 typedef struct {
     float e_m[BF_OBSTACLE_MAX_ELEMENTS];        /**< held d - d_keep, m; BF_BRAKE_FAR = none */

@@ -32,9 +32,13 @@ def test_cli_tower_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
     assert rc == 0
     s = json.loads(capsys.readouterr().out)
     assert json.loads((tmp_path / "summary.json").read_text()) == s
-    # the 2D scan misses most of the lattice, but sees a solid box of the same footprint
-    assert s["cases"]["lattice tower"]["exit_status"] == "COLLISION"
-    assert s["cases"]["solid box, same footprint"]["exit_status"] == "RUNNING"
+    # the 2D scan misses most of the lattice: without the hold the vehicle flies into it; the
+    # hold keeps the members it did return, and the solid box of the same footprint is seen
+    c = s["cases"]
+    assert c["lattice tower, hold off"]["exit_status"] == "COLLISION"
+    assert c["lattice tower"]["exit_status"] == "RUNNING" and c["lattice tower"]["min_clearance_m"] > 0.38
+    assert c["solid box, same footprint"]["exit_status"] == "RUNNING"
+    assert "without the hold" in s["finding"]
     assert (tmp_path / "tower.png").stat().st_size > 0
 
 

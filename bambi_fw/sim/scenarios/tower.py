@@ -1,9 +1,11 @@
 """Scenario ``tower``: a lattice transmission tower, the documented limit of a 2D scan.
 
 The tuned spec module flies at 5 m/s through the position of a 30 m lattice tower (legs 12 cm,
-braces 5 cm thick) at 10 m AGL, once into the lattice and once into a solid box of the same
-footprint. The 40-ray scan is 9.2 deg between rays: at 5 m a 5 cm brace subtends 0.6 deg, so
-most scans contain no tower return at all and the module cannot react (thesis ch. III §6.1).
+braces 5 cm thick) at 10 m AGL: into the lattice with the braking layer's hold (the default),
+into it without the hold, and into a solid box of the same footprint. The 40-ray scan is 9.2
+deg between rays: at 5 m a 5 cm brace subtends 0.6 deg, so most scans contain no tower return
+at all (thesis ch. III §6.1); the hold keeps each member the scan did return for up to 1 s or
+0.5 m flown (bambi/bf_brake.h).
 """
 
 from __future__ import annotations
@@ -38,20 +40,30 @@ class TowerConfig:
     params: SimParams = field(default_factory=SimParams)
 
 
+#: the cases flown: name -> (world, module settings on top of TUNED_SPEC)
+NO_HOLD = {"hold_s": 0.0}
+
+
 def worlds(cfg: TowerConfig) -> dict[str, World]:
     lattice = tower_world(cfg.tower_north_m, 0.0)
     # same footprint at flight altitude as the lattice (half width tapers with height)
     half = 3.0 + (0.8 - 3.0) * cfg.altitude_agl_m / 30.0
     solid = World(boxes=(Box.on_ground(cfg.tower_north_m, 0.0, 2 * half, 2 * half, 30.0, 0.0, "solid tower"),),
                   name="solid tower")
-    return {"lattice tower": lattice, "solid box, same footprint": solid}
+    return {"lattice tower": lattice, "lattice tower, hold off": lattice,
+            "solid box, same footprint": solid}
 
 
-def fly(cfg: TowerConfig, world: World) -> SimResult:
+def settings(name: str) -> dict[str, Any]:
+    """The module settings of a case on top of TUNED_SPEC."""
+    return dict(NO_HOLD) if name.endswith("hold off") else {}
+
+
+def fly(cfg: TowerConfig, world: World, **overrides: Any) -> SimResult:
     fcu = FcuParams(**{**cfg.params.fcu.__dict__, "xy_vel_max_m_s": cfg.speed_m_s})
     p = SimParams(vehicle=cfg.params.vehicle, fcu=fcu, lidar=LidarParams.rplidar_thesis("spec"),
                   env=cfg.params.env)
-    av = avoidance_params_for(p.fcu, p.vehicle, profile="spec", **TUNED_SPEC)
+    av = avoidance_params_for(p.fcu, p.vehicle, profile="spec", **{**TUNED_SPEC, **overrides})
     alt = -cfg.altitude_agl_m
     sim = Simulator(p, world, av, (0.0, cfg.lateral_offset_m, alt), start_yaw_rad=0.0)
     sim.set_setpoint(Setpoint(pos_ned_m=(cfg.goal_north_m, cfg.lateral_offset_m, alt), yaw_rad=0.0))
@@ -62,7 +74,7 @@ def run(cfg: TowerConfig | None = None) -> tuple[dict[str, Any], dict[str, SimRe
     cfg = cfg or TowerConfig()
     results, cases = {}, {}
     for name, w in worlds(cfg).items():
-        r = fly(cfg, w)
+        r = fly(cfg, w, **settings(name))
         results[name] = r
         lid = r.log["lidar_min"]
         near = r.log["clearance"] < 6.0  # within sensor range of the structure
@@ -75,10 +87,24 @@ def run(cfg: TowerConfig | None = None) -> tuple[dict[str, Any], dict[str, SimRe
             "n_members": len(worlds(cfg)[name].members),
         }
     summary = {"scenario": "tower", "config": {k: v for k, v in cfg.__dict__.items() if k != "params"},
-               "cases": cases, "tuned_spec": TUNED_SPEC,
-               "finding": "The 2D scan sees the solid box and the module stops the vehicle; the lattice "
-                          "returns too few readings, so the vehicle flies into it."}
+               "cases": cases, "tuned_spec": TUNED_SPEC, "finding": finding(cases)}
     return summary, results
+
+
+def finding(cases: dict[str, dict[str, Any]]) -> str:
+    """What the runs show, in words (from their exit states)."""
+    def hit(name: str) -> bool:
+        return bool(cases[name]["exit_status"] == "COLLISION")
+
+    box = ("The 2D scan sees the solid box and the module stops the vehicle. " if not hit("solid box, same footprint")
+           else "Even the solid box was hit. ")
+    if hit("lattice tower, hold off") and not hit("lattice tower"):
+        return box + ("The lattice returns a member only now and then: without the hold the module forgets "
+                      "each one by the next scan and the vehicle flies into the tower; with it, the members "
+                      "seen are kept long enough to stop.")
+    if hit("lattice tower"):
+        return box + "The lattice returns too few readings, so the vehicle flies into it, hold or not."
+    return box + "The vehicle stays off the lattice with the hold and without it."
 
 
 def report(s: dict[str, Any]) -> str:
@@ -93,9 +119,9 @@ def report(s: dict[str, Any]) -> str:
 profile with the tuned settings, RPLidar (40 rays, 6 m, 20 Hz).
 
 {t}
-{s['finding']} This is the limitation the thesis reports for transmission towers (fig. 3.6): a
-single horizontal scan of thin members gives almost no information. Remedies are outside this
-module: denser scans, 3D sensing, or keeping the planned path clear of known towers.
+{s['finding']} The thesis reports this limitation for transmission towers (fig. 3.6): a
+single horizontal scan of thin members gives little information, and the hold only keeps
+what it did give. Denser scans, 3D sensing or a planned path clear of known towers do more.
 
 Figure: `tower.png`.
 """
@@ -105,7 +131,7 @@ def plots(out: Path, results: dict[str, SimResult], cfg: TowerConfig) -> list[Pa
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(13, 5))
     w = worlds(cfg)["lattice tower"]
-    z = -cfg.altitude_agl_m
+    z = -cfg.altitude_agl_m  # NED: down is positive
     for m in w.members:
         a, b = np.array(m.a_ned_m), np.array(m.b_ned_m)
         if min(a[2], b[2]) - 1.0 <= z <= max(a[2], b[2]) + 1.0:

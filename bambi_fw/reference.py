@@ -484,6 +484,7 @@ def _time_rules(t_us: np.ndarray, fields_ok: np.ndarray) -> tuple[np.ndarray, np
 OBS_MAX_DT_S = 0.2   # BF_AVOIDANCE_OBS_MAX_DT_US
 OBS_MAX_M_S2 = 20.0  # BF_AVOIDANCE_OBS_MAX_M_S2
 HOLD_MAX_TURN_RAD = np.radians(2.5)  # BF_BRAKE_HOLD_MAX_TURN_RAD
+MAX_SPEED_M_S = 1000.0  # BF_AVOIDANCE_MAX_SPEED_M_S: larger velocity components are refused
 
 
 def _increment_key(msgs: np.ndarray) -> np.ndarray:
@@ -716,7 +717,11 @@ def run(msgs: np.ndarray, yaw_rad: npt.ArrayLike, now_us: npt.ArrayLike, params:
             # last accepted thrust call (as the C module keeps them); the braking layer
             # does not fade with stale data
             on = have & (lt >= 0)
-            sc = _hold(sc, msgs, yaw, t_us, accepted, thr_ok, v, params)
+            # the hold counts with the velocity the module holds: that of the last thrust call
+            # it accepted, and it refuses a velocity out of range (BF_ERR_THRUST_VELOCITY)
+            v3 = np.asarray(vel_ned, dtype=np.float64)
+            vel_ok = np.all(np.isfinite(v3) & (np.abs(v3) <= MAX_SPEED_M_S), axis=1)
+            sc = _hold(sc, msgs, yaw, t_us, accepted, thr_ok & vel_ok, v, params)
             b_in = BrakeInputs(on=on, bearing=sc.bearing_rad[li], dist_m=sc.brake_dist_m[li],
                                clear=sc.brake_clear[li], vel=v[lti], t0=sp[:, :2] + thrust_used,
                                tau_s=params.delay_s + age_s[lti])

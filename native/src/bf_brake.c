@@ -459,6 +459,25 @@ void bf_brake_hold_check_turn(bf_brake_hold_t *h, const float rot[2])
     }
 }
 
+/* The held reading of element j counted down to now, or BF_BRAKE_FAR once it has expired
+ * (older than hold_us, or more than travel_max_m flown since at the current speed). */
+static float bf_brake_held(const bf_brake_hold_t *h, int j, float c_closing, float speed,
+                           uint64_t now_us, uint32_t hold_us, float travel_max_m, float d_keep_m)
+{
+    const uint64_t age_us = now_us - h->seen_us[j];
+    if (age_us > (uint64_t)hold_us) {
+        return BF_BRAKE_FAR;
+    }
+    /* within hold_us (<= 5 s) the age fits 32 bits: a conversion the Cortex-M FPU does in
+     * one instruction (a 64-bit one would call __aeabi_ul2f) */
+    const float age_s = (float)(uint32_t)age_us * 1.0e-6f;
+    if (speed * age_s > travel_max_m) {
+        return BF_BRAKE_FAR;
+    }
+    const float held = h->e_m[j] - (c_closing > 0.0f ? c_closing : 0.0f) * age_s;
+    return held > -d_keep_m ? held : -d_keep_m;
+}
+
 float bf_brake_hold_apply(bf_brake_hold_t *h, float *e, float e_clear, const float *dir_x,
                           const float *dir_y, const float vel[2], uint64_t now_us,
                           uint32_t hold_us, float travel_max_m, float d_keep_m)
@@ -468,22 +487,15 @@ float bf_brake_hold_apply(bf_brake_hold_t *h, float *e, float e_clear, const flo
     const float speed = bf_math_sqrt(vel[0] * vel[0] + vel[1] * vel[1]);
     for (int j = 0; j < BF_OBSTACLE_MAX_ELEMENTS; ++j) {
         if (h->e_m[j] < BF_BRAKE_FAR) {
-            const uint64_t age_us = now_us - h->seen_us[j];
-            const float age_s = (float)age_us * 1.0e-6f;
-            /* speed x age: how far the vehicle has come since (at the current speed) */
-            if (age_us <= (uint64_t)hold_us && speed * age_s <= travel_max_m) {
-                const float c = vel[0] * dir_x[j] + vel[1] * dir_y[j];
-                const float closed_m = (c > 0.0f ? c : 0.0f) * age_s;
-                float held = h->e_m[j] - closed_m;
-                held = held > -d_keep_m ? held : -d_keep_m;
-                /* beyond this scan's range it would claim more than the sensor can see
-                 * (and count as a "no obstacle" reading there): dropped */
-                if (held < e[j] && held < e_clear) {
-                    e[j] = held;
-                    lowest = held < lowest ? held : lowest;
-                    ++used;
-                    continue;
-                }
+            const float c = vel[0] * dir_x[j] + vel[1] * dir_y[j];
+            const float held = bf_brake_held(h, j, c, speed, now_us, hold_us, travel_max_m, d_keep_m);
+            /* beyond this scan's range it would claim more than the sensor can see (and
+             * count as a "no obstacle" reading there): dropped, as an expired one is */
+            if (held < e[j] && held < e_clear) {
+                e[j] = held;
+                lowest = held < lowest ? held : lowest;
+                ++used;
+                continue;
             }
             h->e_m[j] = BF_BRAKE_FAR;
         }

@@ -57,6 +57,9 @@ def test_a_held_pole_brakes_as_the_counted_down_reading_would(j, d_cm, vn, ve, d
     fresh.ingest(one_pole(j, d_now_cm), 0.0, T0 + dt_us)
     fresh.thrust(T0 + dt_us, vel)
     out_fresh = fresh.apply(sp).astype(np.float64)
+    # (at the tilt limit, 0.5 horizontal here, the saturation cuts across the braking
+    # direction, and where that cut is nearly tangent it magnifies a change of the bound)
+    assume(max(np.hypot(*out_fresh[:2]), np.hypot(*out_held[:2])) < 0.49)
     # THEN both give the same thrust, to the centimetre rounding of the reading
     assert np.abs(out_held - out_fresh).max() <= 1.8e-3, (out_held, out_fresh)
     assert held.report.flags & lib.BF_AVOIDANCE_FLAG_HELD

@@ -27,6 +27,7 @@ FLAG_BRAKING = int(lib.BF_AVOIDANCE_FLAG_BRAKING)
 FLAG_PROFILE_EQ2018 = int(lib.BF_AVOIDANCE_FLAG_PROFILE_EQ2018)
 FLAG_BRAKE_INFEASIBLE = int(lib.BF_AVOIDANCE_FLAG_BRAKE_INFEASIBLE)
 FLAG_BEARING_VALID = int(lib.BF_AVOIDANCE_FLAG_BEARING_VALID)
+FLAG_HELD = int(lib.BF_AVOIDANCE_FLAG_HELD)
 #: flags that go on the wire in COLLISION_AVOIDANCE_STATUS.flags
 WIRE_FLAGS_MASK = (FLAG_ACTIVE | FLAG_STALE | FLAG_SATURATED | FLAG_PROFILE_THESIS2018 | FLAG_NO_DATA
                    | FLAG_BRAKING | FLAG_PROFILE_EQ2018 | FLAG_BRAKE_INFEASIBLE)
@@ -71,6 +72,11 @@ class AvoidanceReport:
     @property
     def brake_infeasible(self) -> bool:
         return bool(self.flags & FLAG_BRAKE_INFEASIBLE)
+
+    @property
+    def held(self) -> bool:
+        """A held reading stood in for the last scan's (the braking layer's hold)."""
+        return bool(self.flags & FLAG_HELD)
 
     def to_mavlink(self) -> Any:
         """COLLISION_AVOIDANCE_STATUS (bambi dialect) for this report."""

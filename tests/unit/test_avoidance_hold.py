@@ -49,13 +49,15 @@ def test_a_missed_pole_still_bounds_the_thrust_counted_down(second) -> None:
     out, av = fly(POLE, second, [1.0, 0.0, 0.0], 100_000)
     assert out[0] == pytest.approx(bound(2.9, 1.0), abs=2e-6)
     assert out[0] < SP[0]
-    assert av.report.flags & lib.BF_AVOIDANCE_FLAG_HELD
+    assert av.report.flags & lib.BF_AVOIDANCE_FLAG_HELD and av.report.held
+    # not on the wire: COLLISION_AVOIDANCE_STATUS carries the flags it defines
+    assert not av.report.to_mavlink().flags & lib.BF_AVOIDANCE_FLAG_HELD
 
 
 def test_without_the_hold_a_missed_pole_is_forgotten() -> None:
     out, av = fly(POLE, MISSED, [1.0, 0.0, 0.0], 100_000, hold_s=0.0)
     assert out[0] == pytest.approx(SP[0], abs=1e-7)
-    assert not av.report.flags & lib.BF_AVOIDANCE_FLAG_HELD
+    assert not av.report.held
 
 
 def test_the_hold_ends_after_hold_s() -> None:

@@ -28,6 +28,11 @@
  * or could be). The thesis2018 profile holds its last thrust forever, as the original
  * patch did.
  *
+ * Hold (spec, hold_us > 0): each element keeps its nearest obstacle reading for hold_us or
+ * hold_travel_m flown, counted down by the closing speed, and it stands in for a later scan
+ * that misses it (a pole between two rays): bf_brake_hold_t. Holds go when the element
+ * table changes or the frame turns by more than 2.5 deg.
+ *
  * Disturbance observer (spec, dist_tau_s > 0): from consecutive thrust() velocities and the
  * thrust the previous apply() put out, the acceleration the thrust does not explain,
  *   d = low-pass_tau( (v_k - v_k-1) / dt - (g / hover) T_out,k-1 ),  dt <= 0.2 s,

@@ -148,6 +148,9 @@ bf_status_t bf_avoidance_init(bf_avoidance_t *av, const bf_avoidance_config_t *c
     av->brake_e_min = BF_BRAKE_FAR;
     const float no_turn[2] = {1.0f, 0.0f};
     bf_brake_hold_reset(&av->hold, no_turn);
+    for (int j = 0; j < BF_OBSTACLE_MAX_ELEMENTS; ++j) {
+        av->hold.seen_us[j] = 0u; /* defined bytes from init on (never read without a hold) */
+    }
     av->dmax_m = 0.0f;
     av->rep_range_m = 0.0f;
     av->dir_ned[0] = av->dir_ned[1] = 0.0f;

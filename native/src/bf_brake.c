@@ -441,9 +441,10 @@ int32_t bf_brake_cannot_act(const bf_brake_params_t *p, float e_min, float e_cle
 
 void bf_brake_hold_reset(bf_brake_hold_t *h, const float rot[2])
 {
+    /* seen_us is read only where e_m holds a reading; leaving it alone keeps this (called
+     * from ingest) free of the memset a zeroing loop compiles to */
     for (int j = 0; j < BF_OBSTACLE_MAX_ELEMENTS; ++j) {
         h->e_m[j] = BF_BRAKE_FAR;
-        h->seen_us[j] = 0u;
     }
     h->rot[0] = rot[0];
     h->rot[1] = rot[1];

@@ -94,7 +94,8 @@
  */
 typedef struct {
     float e_m[BF_OBSTACLE_MAX_ELEMENTS];        /**< held d - d_keep, m; BF_BRAKE_FAR = none */
-    uint64_t seen_us[BF_OBSTACLE_MAX_ELEMENTS]; /**< receive time of the held reading, us */
+    uint64_t seen_us[BF_OBSTACLE_MAX_ELEMENTS]; /**< receive time of the held reading, us
+                                                     (meaningful where e_m holds one) */
     float rot[2];                               /**< frame -> NED (cos, sin) of the holds */
     int32_t used;                               /**< elements a hold stood in for, last scan */
 } bf_brake_hold_t;
@@ -153,7 +154,8 @@ int32_t bf_brake_cannot_act(const bf_brake_params_t *p, float e_min, float e_cle
                             int32_t include_clear, const float vel[2], const float thrust[2],
                             float tau_s);
 
-/** Drop every hold and take rot (frame -> NED, cos, sin) as the reference. */
+/** Drop every hold and take rot (frame -> NED, cos, sin) as the reference (seen_us is left
+ *  as it is: bf_avoidance_init zeroes it once). */
 void bf_brake_hold_reset(bf_brake_hold_t *h, const float rot[2]);
 
 /** Drop every hold if rot has turned by more than BF_BRAKE_HOLD_MAX_TURN_RAD from the

@@ -506,10 +506,11 @@ def _hold(sc: RefScan, msgs: np.ndarray, yaw: np.ndarray, t_us: np.ndarray,
         d_held = max(d_seen - max(0, v . u_j) (t - t_seen), 0),
     v the velocity of the last accepted thrust call before the scan. It stands in for the
     scan's braking distance where it is nearer and within the scan's max_distance (and then
-    counts as an obstacle, not as a "no obstacle" reading). One candidate per element: a reading replaces it when at least
-    as near as its counted-down value; it goes when older than hold_s or not used. All go
-    when the element table is rebuilt (the increment or offset changed) or when the frame
-    has turned by more than 2.5 deg from where they were seen (body-frame scans: yaw)."""
+    counts as an obstacle, not as a "no obstacle" reading). One candidate per element: a
+    reading replaces it when at least as near as its counted-down value; it goes when it
+    has expired or is not used. All go when the element table is rebuilt (the increment or
+    offset changed) or when the frame has turned by more than 2.5 deg from where they were
+    seen (body-frame scans: yaw)."""
     hold_us = round(p.hold_s * 1e6)
     if hold_us <= 0:
         return sc

@@ -523,12 +523,10 @@ def _hold(sc: RefScan, msgs: np.ndarray, yaw: np.ndarray, t_us: np.ndarray,
     seen = np.zeros(N)                # t_seen, us
     ref_turn = 0.0
     prev_key = None
-    last_thr = -1
+    # the velocity known at ingest k: that of the last accepted thrust call before cycle k
+    thr_before = np.r_[-1, _last_index(thr_ok)[:-1]]
     for k in np.flatnonzero(accepted):
-        # the velocity known at this ingest: the last accepted thrust call before it
-        done = np.flatnonzero(thr_ok[last_thr + 1:k]) if k > last_thr + 1 else np.empty(0, int)
-        if done.size:
-            last_thr = last_thr + 1 + int(done[-1])
+        last_thr = int(thr_before[k])
         rebuilt = prev_key is None or not np.array_equal(key[k], prev_key)
         prev_key = key[k]
         if rebuilt or np.cos(turn[k] - ref_turn) < np.cos(HOLD_MAX_TURN_RAD):

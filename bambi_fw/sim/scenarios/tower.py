@@ -40,8 +40,8 @@ class TowerConfig:
     params: SimParams = field(default_factory=SimParams)
 
 
-#: the cases flown: name -> (world, module settings on top of TUNED_SPEC)
-NO_HOLD = {"hold_s": 0.0}
+#: module settings of a case on top of TUNED_SPEC (cases not listed: none)
+CASE_SETTINGS: dict[str, dict[str, Any]] = {"lattice tower, hold off": {"hold_s": 0.0}}
 
 
 def worlds(cfg: TowerConfig) -> dict[str, World]:
@@ -56,7 +56,7 @@ def worlds(cfg: TowerConfig) -> dict[str, World]:
 
 def settings(name: str) -> dict[str, Any]:
     """The module settings of a case on top of TUNED_SPEC."""
-    return dict(NO_HOLD) if name.endswith("hold off") else {}
+    return dict(CASE_SETTINGS.get(name, {}))
 
 
 def fly(cfg: TowerConfig, world: World, **overrides: Any) -> SimResult:

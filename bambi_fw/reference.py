@@ -17,8 +17,8 @@ Conventions (see README "Angles and frames"):
   h = d - d_keep - v tau - v^2 / (2 a), bound A = k a_max, least-norm correction of the
   most violated bound, then of the vertex with the next one; saturation keeps the
   braking direction first. Before that, the hold (_hold): an element's nearest obstacle
-  reading of the last hold_s and hold_travel_m stands in for a farther or missing one,
-  counted down by the closing speed.
+  reading of the last hold_s stands in for a farther or missing one, counted down by the
+  closing speed, until the vehicle has flown hold_travel_m across the element's ray.
 - eq2018: obstacle direction = weighted mean of the unit vectors (eq. 3.11), held when it
   vanishes; thrust magnitude K (Dmax / d_f - 1)+ on the filtered nearest distance.
 - thesis2018: element i at i * increment (uint8) counter-clockwise from the body
@@ -65,7 +65,7 @@ class RefParams:
     brake_accel_frac: float = 0.7
     brake_unseen: bool = True
     dist_tau_s: float = 0.5
-    hold_s: float = 1.0
+    hold_s: float = 2.0
     hold_travel_m: float = 0.5
 
     @property
@@ -501,8 +501,8 @@ def _hold(sc: RefScan, msgs: np.ndarray, yaw: np.ndarray, t_us: np.ndarray,
     """The braking layer's hold (bambi/bf_brake.h, bf_brake_hold_t), scan by scan.
 
     Per element, the nearest obstacle reading (distance below max_distance) of the last
-    hold_s, and of the last hold_travel_m flown (|v| times its age), counted down by what the
-    vehicle has closed in since:
+    hold_s that has moved at most hold_travel_m off the element's ray (|v x u_j| times its
+    age), counted down by what the vehicle has closed in since:
         d_held = max(d_seen - max(0, v . u_j) (t - t_seen), 0),
     v the velocity of the last accepted thrust call before the scan. It stands in for the
     scan's braking distance where it is nearer and within the scan's max_distance (and then
@@ -536,11 +536,13 @@ def _hold(sc: RefScan, msgs: np.ndarray, yaw: np.ndarray, t_us: np.ndarray,
         obstacle = np.isfinite(d) & ~clear[k]
         age = t_us[k] - seen
         v = vel[last_thr, :2] if (vel is not None and last_thr >= 0) else np.zeros(2)
+        u = np.stack([np.cos(sc.bearing_rad[k]), np.sin(sc.bearing_rad[k])], axis=1)
+        # across the element: how far the reading has moved off its ray since it was seen
+        lateral = np.abs(u[:, 0] * v[1] - u[:, 1] * v[0])
         live = (np.isfinite(held) & (age <= hold_us)
-                & (np.hypot(v[0], v[1]) * age * 1e-6 <= p.hold_travel_m))
+                & (lateral * age * 1e-6 <= p.hold_travel_m))
         counted = np.full(N, np.inf)
         if live.any():
-            u = np.stack([np.cos(sc.bearing_rad[k]), np.sin(sc.bearing_rad[k])], axis=1)
             closing = np.maximum(u @ v, 0.0)
             counted = np.where(live, np.maximum(held - closing * age * 1e-6, 0.0), np.inf)
         use = (counted < np.where(np.isfinite(d), d, np.inf)) & (counted < sc.dmax_m[k])

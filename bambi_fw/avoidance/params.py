@@ -76,8 +76,9 @@ class AvoidanceParams:
         hold_s: braking layer: how long an element keeps its nearest obstacle reading when
             later scans miss it (a pole or lattice member between two rays), dead-reckoned
             with the closing speed (bambi/bf_brake.h, bf_brake_hold_t), s, [0, 5]; 0 = off.
-        hold_travel_m: braking layer: a held reading goes once the vehicle has come this far
-            since it was seen (speed x age), m, [0, 20].
+        hold_travel_m: braking layer: a held reading goes once the vehicle has flown this far
+            across the element's ray since it was seen (|v x u_j| x age; along the ray the
+            count-down is exact), m, [0, 20].
     """
 
     profile: Profile | str = Profile.SPEC

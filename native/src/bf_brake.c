@@ -461,8 +461,9 @@ void bf_brake_hold_check_turn(bf_brake_hold_t *h, const float rot[2])
 }
 
 /* The held reading of element j counted down to now, or BF_BRAKE_FAR once it has expired
- * (older than hold_us, or more than travel_max_m flown since at the current speed). */
-static float bf_brake_held(const bf_brake_hold_t *h, int j, float c_closing, float speed,
+ * (older than hold_us, or more than travel_max_m flown across the element since, at the
+ * current velocity: c_lateral = v x u_j). */
+static float bf_brake_held(const bf_brake_hold_t *h, int j, float c_closing, float c_lateral,
                            uint64_t now_us, uint32_t hold_us, float travel_max_m, float d_keep_m)
 {
     const uint64_t age_us = now_us - h->seen_us[j];
@@ -472,7 +473,8 @@ static float bf_brake_held(const bf_brake_hold_t *h, int j, float c_closing, flo
     /* within hold_us (<= 5 s) the age fits 32 bits: a conversion the Cortex-M FPU does in
      * one instruction (a 64-bit one would call __aeabi_ul2f) */
     const float age_s = (float)(uint32_t)age_us * 1.0e-6f;
-    if (speed * age_s > travel_max_m) {
+    const float lateral = c_lateral < 0.0f ? -c_lateral : c_lateral;
+    if (lateral * age_s > travel_max_m) {
         return BF_BRAKE_FAR;
     }
     const float held = h->e_m[j] - (c_closing > 0.0f ? c_closing : 0.0f) * age_s;
@@ -485,11 +487,11 @@ float bf_brake_hold_apply(bf_brake_hold_t *h, float *e, float e_clear, const flo
 {
     float lowest = BF_BRAKE_FAR;
     int32_t used = 0;
-    const float speed = bf_math_sqrt(vel[0] * vel[0] + vel[1] * vel[1]);
     for (int j = 0; j < BF_OBSTACLE_MAX_ELEMENTS; ++j) {
         if (h->e_m[j] < BF_BRAKE_FAR) {
             const float c = vel[0] * dir_x[j] + vel[1] * dir_y[j];
-            const float held = bf_brake_held(h, j, c, speed, now_us, hold_us, travel_max_m, d_keep_m);
+            const float l = vel[0] * dir_y[j] - vel[1] * dir_x[j];
+            const float held = bf_brake_held(h, j, c, l, now_us, hold_us, travel_max_m, d_keep_m);
             /* beyond this scan's range it would claim more than the sensor can see (and
              * count as a "no obstacle" reading there): dropped, as an expired one is */
             if (held < e[j] && held < e_clear) {

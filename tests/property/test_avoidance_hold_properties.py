@@ -38,7 +38,9 @@ def one_pole(j: int, d_cm: int | None) -> ObstacleDistance:
 @SETTINGS
 def test_a_held_pole_brakes_as_the_counted_down_reading_would(j, d_cm, vn, ve, dt_us, sn, se) -> None:
     vel = [vn, ve, 0.0]
-    assume(math.hypot(vn, ve) * dt_us * 1e-6 <= 0.45)  # inside the travel limit (0.5 m)
+    u = (math.cos(math.radians(5.0 * j)), math.sin(math.radians(5.0 * j)))
+    # inside the travel limit (0.5 m across the element's ray)
+    assume(abs(vn * u[1] - ve * u[0]) * dt_us * 1e-6 <= 0.45)
     sp = [sn, se, -0.5]
     # GIVEN the pole seen, then missed dt later
     held = Avoidance(AvoidanceParams(**PARAMS))
@@ -49,7 +51,6 @@ def test_a_held_pole_brakes_as_the_counted_down_reading_would(j, d_cm, vn, ve, d
     held.thrust(T0 + dt_us, vel)
     out_held = held.apply(sp).astype(np.float64)
     # AND a fresh module given the counted-down reading
-    u = (math.cos(math.radians(5.0 * j)), math.sin(math.radians(5.0 * j)))
     closing = max(0.0, vn * u[0] + ve * u[1])
     d_now_cm = round(d_cm - 100.0 * closing * dt_us * 1e-6)
     assume(d_now_cm >= 120)  # outside d_keep + the rounding

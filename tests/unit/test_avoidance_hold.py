@@ -2,7 +2,7 @@
 
 A pole seen by one scan and missed by the next still constrains the vehicle: its reading
 is held for hold_s (default 1 s) or until the vehicle has flown hold_travel_m (default
-0.5 m) since, counted down by the closing speed along the element,
+0.5 m) across the element's ray since, counted down by the closing speed along it,
     d_held = d_seen - max(0, v . u_j) age,
 and it then bounds the thrust as an obstacle at d_held would (the bound() of
 test_avoidance_braking, worked out from the equations). Every expected value is computed
@@ -61,27 +61,37 @@ def test_without_the_hold_a_missed_pole_is_forgotten() -> None:
 
 
 def test_the_hold_ends_after_hold_s() -> None:
-    # slow (0.1 m/s: 0.12 m flown in 1.2 s, inside the travel limit) but older than 1 s
-    out, _ = fly(POLE, MISSED, [0.1, 0.0, 0.0], 1_200_000)
+    # slow (0.1 m/s east and north: 0.22 m across the ray in 2.2 s, inside the travel limit)
+    # but older than the default 2 s
+    out, _ = fly(POLE, MISSED, [0.1, 0.1, 0.0], 2_200_000)
     assert out[0] == pytest.approx(SP[0], abs=1e-7)
-    # at 0.9 s it is still held: 3 - 0.09 m
-    out, _ = fly(POLE, MISSED, [0.1, 0.0, 0.0], 900_000)
-    assert out[0] == pytest.approx(bound(2.91, 0.1), abs=2e-6)
+    # at 1.9 s it is still held: 3 - 0.19 m
+    out, _ = fly(POLE, MISSED, [0.1, 0.1, 0.0], 1_900_000)
+    assert out[0] == pytest.approx(bound(2.81, 0.1), abs=2e-6)
+    # a shorter hold_s ends it sooner
+    out, _ = fly(POLE, MISSED, [0.1, 0.1, 0.0], 1_200_000, hold_s=1.0)
+    assert out[0] == pytest.approx(SP[0], abs=1e-7)
 
 
-def test_the_hold_ends_after_hold_travel_m_flown() -> None:
-    # limit 0.1 m at 1 m/s: 0.08 m flown after 0.08 s (held, 3 - 0.08 m), 0.15 m after
-    # 0.15 s (gone, although well inside hold_s)
-    out, _ = fly(POLE, MISSED, [1.0, 0.0, 0.0], 80_000, hold_travel_m=0.1)
-    assert out[0] == pytest.approx(bound(2.92, 1.0), abs=2e-6)
-    out, _ = fly(POLE, MISSED, [1.0, 0.0, 0.0], 150_000, hold_travel_m=0.1)
+def test_the_hold_ends_after_hold_travel_m_flown_across_the_element() -> None:
+    # straight at the pole at 1 m/s nothing moves across element 0: with a 0.1 m limit the
+    # reading is still held after 0.6 s and 0.6 m flown, counted down to 3 - 0.6 m
+    out, _ = fly(POLE, MISSED, [1.0, 0.0, 0.0], 600_000, hold_travel_m=0.1)
+    assert out[0] == pytest.approx(bound(2.4, 1.0), abs=2e-6)
+    # 1 m/s north and 1 m/s east: after 0.3 s the pole has moved 0.3 m across its ray
+    # (held, 3 - 0.3 m ahead), after 0.6 s 0.6 m (gone at the default 0.5 m limit, although
+    # inside hold_s)
+    out, _ = fly(POLE, MISSED, [1.0, 1.0, 0.0], 300_000)
+    assert out[0] == pytest.approx(bound(2.7, 1.0), abs=2e-6)
+    out, _ = fly(POLE, MISSED, [1.0, 1.0, 0.0], 600_000)
     assert out[0] == pytest.approx(SP[0], abs=1e-7)
-    # the travel counts the whole speed, not its part towards the pole: 3 m/s east for
-    # 0.2 s is 0.6 m (default limit 0.5 m); held, the pole would bound north thrust to
+    # 3 m/s east for 0.2 s is 0.6 m across; held, the pole would bound north thrust to
     # bound(3.0, 0.0) = 0.255 < 0.3
     assert bound(3.0, 0.0) < SP[0]
     out, _ = fly(POLE, MISSED, [0.0, 3.0, 0.0], 200_000)
     assert out[0] == pytest.approx(SP[0], abs=1e-7)
+    out, _ = fly(POLE, MISSED, [0.0, 3.0, 0.0], 100_000)
+    assert out[0] == pytest.approx(bound(3.0, 0.0), abs=2e-6)
 
 
 def test_receding_does_not_count_the_held_reading_down() -> None:
@@ -132,7 +142,7 @@ def test_the_c_check_refuses_out_of_range_holds() -> None:
     cfg = ffi.new("bf_avoidance_config_t *")
     lib.bf_avoidance_config_default(cfg)
     assert lib.bf_avoidance_config_check(cfg) == 0
-    assert cfg.hold_us == 1_000_000 and cfg.hold_travel_m == pytest.approx(0.5)
+    assert cfg.hold_us == 2_000_000 and cfg.hold_travel_m == pytest.approx(0.5)
     cfg.hold_us = lib.BF_AVOIDANCE_HOLD_MAX_US + 1
     assert lib.bf_avoidance_config_check(cfg) == lib.BF_ERR_CONFIG_BRAKE
     cfg.hold_us = lib.BF_AVOIDANCE_HOLD_MAX_US

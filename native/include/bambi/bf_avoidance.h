@@ -29,9 +29,9 @@
  * patch did.
  *
  * Hold (spec, hold_us > 0): each element keeps its nearest obstacle reading for hold_us or
- * hold_travel_m flown, counted down by the closing speed, and it stands in for a later scan
- * that misses it (a pole between two rays): bf_brake_hold_t. Holds go when the element
- * table changes or the frame turns by more than 2.5 deg.
+ * hold_travel_m flown across the element, counted down by the closing speed, and it stands in
+ * for a later scan that misses it (a pole between two rays): bf_brake_hold_t. Holds go when
+ * the element table changes or the frame turns by more than 2.5 deg.
  *
  * Disturbance observer (spec, dist_tau_s > 0): from consecutive thrust() velocities and the
  * thrust the previous apply() put out, the acceleration the thrust does not explain,
@@ -116,9 +116,9 @@ typedef struct {
                                       0 = off; default 0.5 */
     uint32_t hold_us;            /**< braking layer: how long an element's nearest obstacle reading
                                       is held when later scans miss it (thin obstacles between
-                                      rays; bf_brake_hold_t), us, [0, 5000000]; 0 = off; default 1000000 */
-    float hold_travel_m;         /**< braking layer: a held reading goes once the vehicle has come this far
-                                      since (|v| x age), m, [0, 20]; default 0.5 */
+                                      rays; bf_brake_hold_t), us, [0, 5000000]; 0 = off; default 2000000 */
+    float hold_travel_m;         /**< braking layer: a held reading goes once the vehicle has flown this far
+                                      across the element's ray since (|v x u_j| x age), m, [0, 20]; default 0.5 */
 } bf_avoidance_config_t;
 
 /** What one cycle did; mirrors the COLLISION_AVOIDANCE_STATUS message. */

@@ -83,11 +83,12 @@
  * stands in for it, counted down by the closing speed:
  *   e_held(t) = max(e_seen - c_j (t - t_seen), -d_keep),   c_j = max(0, v . u_j),
  * with v the velocity of the last thrust call (0 before there is one) and u_j the element
- * direction. The count-down knows the distance along the element, not how the bearing has
- * moved since, so a held reading is only as good as the distance flown: it goes when older
- * than hold_us, when |v| (t - t_seen) exceeds travel_max_m (a row of trees passed at speed
- * would otherwise leave phantoms ahead), when it lies beyond this scan's range (at or
- * above e_clear), or when a nearer reading replaces it. A new obstacle reading replaces
+ * direction. The count-down is exact along the element; what it cannot follow is the
+ * reading moving off the element's ray as the vehicle flies across it, so a held reading is
+ * only as good as the sideways distance flown: it goes when older than hold_us, when
+ * |v x u_j| (t - t_seen) exceeds travel_max_m (a row of trees passed at speed would
+ * otherwise leave phantoms ahead; flying straight at a pole keeps it), when it lies beyond
+ * this scan's range (at or above e_clear), or when a nearer reading replaces it. A new obstacle reading replaces
  * the candidate when nearer than or as near as its counted-down value. Every hold goes
  * when the element table is rebuilt or the frame has turned by more than
  * BF_BRAKE_HOLD_MAX_TURN_RAD from the holds' reference.

@@ -16,8 +16,8 @@ Conventions (see README "Angles and frames"):
   direction), then the braking layer (bambi/bf_brake.h): per closing element
   h = d - d_keep - v tau - v^2 / (2 a), bound A = k a_max, least-norm correction of the
   most violated bound, then of the vertex with the next one; saturation keeps the
-  braking direction first. Before that, the hold (_hold): an element's nearest obstacle
-  reading of the last hold_s stands in for a farther or missing one, counted down by the
+  braking direction first. Before that, the hold (_hold): an element's last obstacle
+  reading of the last hold_s stands in where the scan returns none, counted down by the
   closing speed, until the vehicle has flown hold_travel_m across the element's ray.
 - eq2018: obstacle direction = weighted mean of the unit vectors (eq. 3.11), held when it
   vanishes; thrust magnitude K (Dmax / d_f - 1)+ on the filtered nearest distance.
@@ -65,7 +65,7 @@ class RefParams:
     brake_accel_frac: float = 0.7
     brake_unseen: bool = True
     dist_tau_s: float = 0.5
-    hold_s: float = 2.0
+    hold_s: float = 3.0
     hold_travel_m: float = 0.5
 
     @property
@@ -500,14 +500,14 @@ def _hold(sc: RefScan, msgs: np.ndarray, yaw: np.ndarray, t_us: np.ndarray,
           p: RefParams) -> RefScan:
     """The braking layer's hold (bambi/bf_brake.h, bf_brake_hold_t), scan by scan.
 
-    Per element, the nearest obstacle reading (distance below max_distance) of the last
-    hold_s that has moved at most hold_travel_m off the element's ray (|v x u_j| times its
-    age), counted down by what the vehicle has closed in since:
+    Per element, the last obstacle reading (distance below max_distance) of the last hold_s
+    that has moved at most hold_travel_m off the element's ray (|v x u_j| times its age),
+    counted down by what the vehicle has closed in since:
         d_held = max(d_seen - max(0, v . u_j) (t - t_seen), 0),
-    v the velocity of the last accepted thrust call before the scan. It stands in for the
-    scan's braking distance where it is nearer and within the scan's max_distance (and then
-    counts as an obstacle, not as a "no obstacle" reading). One candidate per element: a
-    reading replaces it when at least as near as its counted-down value; it goes when it
+    v the velocity of the last accepted thrust call before the scan. It stands in where the
+    scan returns no obstacle in the element (unknown or "no obstacle") and it lies within
+    the scan's max_distance (and then counts as an obstacle, not as a "no obstacle"
+    reading). One candidate per element: any obstacle reading replaces it; it goes when it
     has expired or is not used. All go when the element table is rebuilt (the increment or
     offset changed) or when the frame has turned by more than 2.5 deg from where they were
     seen (body-frame scans: yaw)."""
@@ -545,7 +545,7 @@ def _hold(sc: RefScan, msgs: np.ndarray, yaw: np.ndarray, t_us: np.ndarray,
         if live.any():
             closing = np.maximum(u @ v, 0.0)
             counted = np.where(live, np.maximum(held - closing * age * 1e-6, 0.0), np.inf)
-        use = (counted < np.where(np.isfinite(d), d, np.inf)) & (counted < sc.dmax_m[k])
+        use = ~obstacle & (counted < sc.dmax_m[k])
         held = np.where(use, held, np.nan)
         fresh = obstacle & ~use
         held = np.where(fresh, d, held)

@@ -11,7 +11,10 @@ v the speed at the first return and a the saturation's whole deceleration (the s
 profile's a_brake divided by its brake_accel_frac) with no tracking delay: generous to any
 law. A collision whose obstacle was never returned, or first returned inside that distance,
 is one no law acting on the scan could have avoided. For a lattice tower the member first
-returned need not be the one that was hit, so "in time" is an upper bound there.
+returned need not be the one that was hit, so "in time" is an upper bound there; and a
+lattice collision whose member (the one nearest the vehicle at contact) lies wholly above or
+below the vehicle's altitude, farther than its own radius (a girt between two panels), is
+counted apart as "hit out of the scan plane": a level 2D scan never returns that member.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ import collections
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -32,11 +36,31 @@ from bambi_fw.campaign.space import physics_constants, sample
 RETURN_TOL_M = 0.4
 
 
+def _segment_distance_m(p_ned: np.ndarray, a_ned: np.ndarray, b_ned: np.ndarray) -> float:
+    ab = b_ned - a_ned
+    t = float(np.clip((p_ned - a_ned) @ ab / (ab @ ab), 0.0, 1.0))
+    return float(np.linalg.norm(p_ned - (a_ned + t * ab)))
+
+
+def out_of_plane(world: Any, p_ned: np.ndarray) -> bool:
+    """Whether the member nearest p_ned (NED, m) lies wholly above or below p_ned's altitude
+    by more than its radius (False for a world without members)."""
+    if not world.members:
+        return False
+    m = min(world.members, key=lambda m: _segment_distance_m(
+        p_ned, np.asarray(m.a_ned_m), np.asarray(m.b_ned_m)))
+    lo, hi = sorted((m.a_ned_m[2], m.b_ned_m[2]))
+    return bool(p_ned[2] < lo - m.radius_m or p_ned[2] > hi + m.radius_m)
+
+
 def classify(seed: int, space: str, index: int, profile: str, a_full_m_s2: float) -> tuple[str, str]:
     """(obstacle type, class) of one encounter flown with ``profile``."""
     enc = sample(seed, index, space)
     sim, g = setup(enc, profile)
     log = sim.run(None, g["duration_s"], log_rate_hz=LOG_RATE_HZ).log
+    contact_ned = np.array([log["pos_n"][-1], log["pos_e"][-1], log["pos_d"][-1]])
+    if out_of_plane(g["world"], contact_ned):
+        return enc.obstacle, "hit out of the scan plane"
     seen = np.isfinite(log["lidar_min"]) & (np.abs(log["lidar_min"] - log["clearance"]) < RETURN_TOL_M)
     if not seen.any():
         return enc.obstacle, "never returned"

@@ -26,7 +26,7 @@ bf_status_t bf_avoidance_config_default(bf_avoidance_config_t *cfg_out)
     cfg_out->brake_accel_frac = 0.7f;
     cfg_out->brake_unseen = 1;
     cfg_out->dist_tau_s = 0.5f;
-    cfg_out->hold_us = 2000000u;
+    cfg_out->hold_us = 3000000u;
     cfg_out->hold_travel_m = 0.5f;
     return BF_OK;
 }

@@ -488,23 +488,25 @@ float bf_brake_hold_apply(bf_brake_hold_t *h, float *e, float e_clear, const flo
     float lowest = BF_BRAKE_FAR;
     int32_t used = 0;
     for (int j = 0; j < BF_OBSTACLE_MAX_ELEMENTS; ++j) {
+        if (e[j] < e_clear) {
+            /* an obstacle reading, nearer or farther, is the element's hold from now on */
+            h->e_m[j] = e[j];
+            h->seen_us[j] = now_us;
+            continue;
+        }
         if (h->e_m[j] < BF_BRAKE_FAR) {
             const float c = vel[0] * dir_x[j] + vel[1] * dir_y[j];
             const float l = vel[0] * dir_y[j] - vel[1] * dir_x[j];
             const float held = bf_brake_held(h, j, c, l, now_us, hold_us, travel_max_m, d_keep_m);
             /* beyond this scan's range it would claim more than the sensor can see (and
              * count as a "no obstacle" reading there): dropped, as an expired one is */
-            if (held < e[j] && held < e_clear) {
+            if (held < e_clear) {
                 e[j] = held;
                 lowest = held < lowest ? held : lowest;
                 ++used;
-                continue;
+            } else {
+                h->e_m[j] = BF_BRAKE_FAR;
             }
-            h->e_m[j] = BF_BRAKE_FAR;
-        }
-        if (e[j] < e_clear) {
-            h->e_m[j] = e[j];
-            h->seen_us[j] = now_us;
         }
     }
     h->used = used;

@@ -1,7 +1,7 @@
 """Hand-computed cases of the braking layer's hold (bambi/bf_brake.h, bf_brake_hold_t).
 
 A pole seen by one scan and missed by the next still constrains the vehicle: its reading
-is held for hold_s (default 1 s) or until the vehicle has flown hold_travel_m (default
+is held for hold_s (default 3 s) or until the vehicle has flown hold_travel_m (default
 0.5 m) across the element's ray since, counted down by the closing speed along it,
     d_held = d_seen - max(0, v . u_j) age,
 and it then bounds the thrust as an obstacle at d_held would (the bound() of
@@ -61,13 +61,13 @@ def test_without_the_hold_a_missed_pole_is_forgotten() -> None:
 
 
 def test_the_hold_ends_after_hold_s() -> None:
-    # slow (0.1 m/s east and north: 0.22 m across the ray in 2.2 s, inside the travel limit)
-    # but older than the default 2 s
-    out, _ = fly(POLE, MISSED, [0.1, 0.1, 0.0], 2_200_000)
+    # slow (0.1 m/s east and north: 0.32 m across the ray in 3.2 s, inside the travel limit)
+    # but older than the default 3 s
+    out, _ = fly(POLE, MISSED, [0.1, 0.1, 0.0], 3_200_000)
     assert out[0] == pytest.approx(SP[0], abs=1e-7)
-    # at 1.9 s it is still held: 3 - 0.19 m
-    out, _ = fly(POLE, MISSED, [0.1, 0.1, 0.0], 1_900_000)
-    assert out[0] == pytest.approx(bound(2.81, 0.1), abs=2e-6)
+    # at 2.9 s it is still held: 3 - 0.29 m
+    out, _ = fly(POLE, MISSED, [0.1, 0.1, 0.0], 2_900_000)
+    assert out[0] == pytest.approx(bound(2.71, 0.1), abs=2e-6)
     # a shorter hold_s ends it sooner
     out, _ = fly(POLE, MISSED, [0.1, 0.1, 0.0], 1_200_000, hold_s=1.0)
     assert out[0] == pytest.approx(SP[0], abs=1e-7)
@@ -102,12 +102,24 @@ def test_receding_does_not_count_the_held_reading_down() -> None:
     assert out[0] == pytest.approx(bound(3.0, -0.5), abs=2e-6)
 
 
-def test_a_nearer_reading_replaces_the_held_one_and_a_farther_one_does_not() -> None:
-    out, _ = fly(POLE, scan({0: 250}), [1.0, 0.0, 0.0], 100_000)
+def test_any_obstacle_reading_replaces_the_held_one() -> None:
+    out, av = fly(POLE, scan({0: 250}), [1.0, 0.0, 0.0], 100_000)
     assert out[0] == pytest.approx(bound(2.5, 1.0), abs=2e-6)
-    # a reading at 4 m in the same element: the held 2.9 m is nearer and stands in
-    out, _ = fly(POLE, scan({0: 400}), [1.0, 0.0, 0.0], 100_000)
-    assert out[0] == pytest.approx(bound(2.9, 1.0), abs=2e-6)
+    assert not av.report.held
+    # a reading at 4 m in the same element replaces the held 2.9 m too: the element returns
+    # an obstacle (a wall flown along keeps its distance; counting it down would not)
+    sp = [0.45, 0.0, -0.5]
+    assert bound(2.9, 1.0) < bound(4.0, 1.0) < sp[0]
+    out, av = fly(POLE, scan({0: 400}), [1.0, 0.0, 0.0], 100_000, sp=sp)
+    assert out[0] == pytest.approx(bound(4.0, 1.0), abs=2e-6)
+    assert not av.report.held
+    # ... and it is the one held from then on: missed 0.1 s later, 4 - 0.1 m stands in
+    out, av = fly(POLE, scan({0: 400}), [1.0, 0.0, 0.0], 100_000, sp=sp)
+    av.ingest(MISSED, 0.0, T0 + 200_000)
+    av.thrust(T0 + 200_000, [1.0, 0.0, 0.0])
+    out = av.apply(sp)
+    assert out[0] == pytest.approx(bound(3.9, 1.0), abs=2e-6)
+    assert av.report.held
 
 
 def test_a_held_reading_beyond_the_new_range_is_dropped() -> None:
@@ -142,7 +154,7 @@ def test_the_c_check_refuses_out_of_range_holds() -> None:
     cfg = ffi.new("bf_avoidance_config_t *")
     lib.bf_avoidance_config_default(cfg)
     assert lib.bf_avoidance_config_check(cfg) == 0
-    assert cfg.hold_us == 2_000_000 and cfg.hold_travel_m == pytest.approx(0.5)
+    assert cfg.hold_us == 3_000_000 and cfg.hold_travel_m == pytest.approx(0.5)
     cfg.hold_us = lib.BF_AVOIDANCE_HOLD_MAX_US + 1
     assert lib.bf_avoidance_config_check(cfg) == lib.BF_ERR_CONFIG_BRAKE
     cfg.hold_us = lib.BF_AVOIDANCE_HOLD_MAX_US

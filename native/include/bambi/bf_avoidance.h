@@ -116,7 +116,7 @@ typedef struct {
                                       0 = off; default 0.5 */
     uint32_t hold_us;            /**< braking layer: how long an element's nearest obstacle reading
                                       is held when later scans miss it (thin obstacles between
-                                      rays; bf_brake_hold_t), us, [0, 5000000]; 0 = off; default 2000000 */
+                                      rays; bf_brake_hold_t), us, [0, 5000000]; 0 = off; default 3000000 */
     float hold_travel_m;         /**< braking layer: a held reading goes once the vehicle has flown this far
                                       across the element's ray since (|v x u_j| x age), m, [0, 20]; default 0.5 */
 } bf_avoidance_config_t;

@@ -78,8 +78,8 @@
  * The layer's memory of thin obstacles. A sparse scan (40 rays 9 deg apart, say) returns a
  * pole or a lattice member only while it lies on a ray: as the vehicle moves, a member seen
  * at 1 m one scan falls between two rays the next, and a layer that forgets it lets the
- * vehicle accelerate into it. So each element keeps its nearest obstacle reading, and where
- * that is nearer than the current reading (unknown, "no obstacle" or farther), the held one
+ * vehicle accelerate into it. So each element keeps its last obstacle reading, and where
+ * the current scan returns no obstacle there (unknown or "no obstacle"), the held one
  * stands in for it, counted down by the closing speed:
  *   e_held(t) = max(e_seen - c_j (t - t_seen), -d_keep),   c_j = max(0, v . u_j),
  * with v the velocity of the last thrust call (0 before there is one) and u_j the element
@@ -88,8 +88,10 @@
  * only as good as the sideways distance flown: it goes when older than hold_us, when
  * |v x u_j| (t - t_seen) exceeds travel_max_m (a row of trees passed at speed would
  * otherwise leave phantoms ahead; flying straight at a pole keeps it), when it lies beyond
- * this scan's range (at or above e_clear), or when a nearer reading replaces it. A new obstacle reading replaces
- * the candidate when nearer than or as near as its counted-down value. Every hold goes
+ * this scan's range (at or above e_clear), or when an obstacle reading replaces it. Any
+ * obstacle reading of the element replaces it, a farther one too: a surface the element
+ * keeps returning (a wall flown along) is not a point, and counting it down would bring a
+ * phantom closer at the closing speed while the wall stays where it is. Every hold goes
  * when the element table is rebuilt or the frame has turned by more than
  * BF_BRAKE_HOLD_MAX_TURN_RAD from the holds' reference.
  */

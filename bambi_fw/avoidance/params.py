@@ -73,7 +73,7 @@ class AvoidanceParams:
             (never fly faster than the sensor range allows stopping in); 0 = only obstacles.
         dist_tau_s: braking layer: time constant of the disturbance observer (the wind or
             drag acceleration the thrust does not explain, braked against), s; 0 = off.
-        hold_s: braking layer: how long an element keeps its nearest obstacle reading when
+        hold_s: braking layer: how long an element keeps its last obstacle reading when
             later scans miss it (a pole or lattice member between two rays), dead-reckoned
             with the closing speed (bambi/bf_brake.h, bf_brake_hold_t), s, [0, 5]; 0 = off.
         hold_travel_m: braking layer: a held reading goes once the vehicle has flown this far

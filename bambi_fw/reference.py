@@ -546,10 +546,9 @@ def _hold(sc: RefScan, msgs: np.ndarray, yaw: np.ndarray, t_us: np.ndarray,
             closing = np.maximum(u @ v, 0.0)
             counted = np.where(live, np.maximum(held - closing * age * 1e-6, 0.0), np.inf)
         use = ~obstacle & (counted < sc.dmax_m[k])
-        held = np.where(use, held, np.nan)
-        fresh = obstacle & ~use
-        held = np.where(fresh, d, held)
-        seen = np.where(fresh, t_us[k], seen)
+        # an obstacle reading is the element's hold from now on (use excludes obstacles)
+        held = np.where(obstacle, d, np.where(use, held, np.nan))
+        seen = np.where(obstacle, t_us[k], seen)
         dist[k] = np.where(use, counted, d)
         clear[k] = clear[k] & ~use
         count[k] = int(use.sum())

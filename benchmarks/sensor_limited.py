@@ -24,7 +24,6 @@ import collections
 import json
 import sys
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -32,23 +31,18 @@ import pandas as pd
 from bambi_fw.avoidance import AvoidanceParams
 from bambi_fw.campaign.encounter import LOG_RATE_HZ, setup
 from bambi_fw.campaign.space import physics_constants, sample
+from bambi_fw.sim.reference import member_clearance
+from bambi_fw.sim.world import World
 
 RETURN_TOL_M = 0.4
 
 
-def _segment_distance_m(p_ned: np.ndarray, a_ned: np.ndarray, b_ned: np.ndarray) -> float:
-    ab = b_ned - a_ned
-    t = float(np.clip((p_ned - a_ned) @ ab / (ab @ ab), 0.0, 1.0))
-    return float(np.linalg.norm(p_ned - (a_ned + t * ab)))
-
-
-def out_of_plane(world: Any, p_ned: np.ndarray) -> bool:
+def out_of_plane(world: World, p_ned: np.ndarray) -> bool:
     """Whether the member nearest p_ned (NED, m) lies wholly above or below p_ned's altitude
     by more than its radius (False for a world without members)."""
     if not world.members:
         return False
-    m = min(world.members, key=lambda m: _segment_distance_m(
-        p_ned, np.asarray(m.a_ned_m), np.asarray(m.b_ned_m)))
+    m = min(world.members, key=lambda m: member_clearance(m, p_ned))
     lo, hi = sorted((m.a_ned_m[2], m.b_ned_m[2]))
     return bool(p_ned[2] < lo - m.radius_m or p_ned[2] > hi + m.radius_m)
 

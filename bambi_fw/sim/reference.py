@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bambi_fw.sim.params import GRAVITY_M_S2, FcuParams, VehicleParams
-from bambi_fw.sim.world import World
+from bambi_fw.sim.world import Member, World
 
 FloatArray = NDArray[np.float64]
 
@@ -135,11 +135,16 @@ def world_clearance(world: World, p: FloatArray) -> float:
         ez = p[2] - zb if p[2] > zb else (zt - p[2] if p[2] < zt else 0.0)
         best = min(best, math.hypot(er, ez))
     for m in world.members:
-        a, bb = np.array(m.a_ned_m), np.array(m.b_ned_m)
-        u = bb - a
-        sc = float(np.clip(np.dot(p - a, u) / np.dot(u, u), 0.0, 1.0))
-        best = min(best, max(float(np.linalg.norm(p - a - sc * u)) - m.radius_m, 0.0))
+        best = min(best, member_clearance(m, p))
     return best
+
+
+def member_clearance(m: Member, p: FloatArray) -> float:
+    """Distance from p (NED) to the surface of the bar m, m; 0 inside."""
+    a, b = np.array(m.a_ned_m), np.array(m.b_ned_m)
+    u = b - a
+    sc = float(np.clip(np.dot(p - a, u) / np.dot(u, u), 0.0, 1.0))
+    return max(float(np.linalg.norm(p - a - sc * u)) - m.radius_m, 0.0)
 
 
 def sphere_trace(world: World, origin: FloatArray, direction: FloatArray, max_range_m: float,

@@ -40,6 +40,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from scipy.spatial.transform import Rotation
 
 from bambi_fw.avoidance import AvoidanceParams
 from bambi_fw.campaign.encounter import LOG_RATE_HZ, setup
@@ -48,26 +49,16 @@ from bambi_fw.sim.reference import sphere_trace
 from bambi_fw.sim.world import World
 
 RETURN_TOL_M = 0.4
-
-
 #: the gap-free scan of the off-plane test: rays per revolution
 DENSE_RAYS = 720
-
-
-def _body_to_ned(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """Rotation FRD -> NED of ZYX Euler angles (rad)."""
-    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array([[cp * cy, sr * sp * cy - cr * sy, cr * sp * cy + sr * sy],
-                     [cp * sy, sr * sp * sy + cr * cy, cr * sp * sy - sr * cy],
-                     [-sp, sr * cp, cr * cp]])
 
 
 def off_scan_plane(world: World, log: dict[str, np.ndarray],
                    mount_frd_m: tuple[float, float, float]) -> bool:
     """Whether, at the log's last sample, a gap-free scan in the lidar's scan plane returns
     nothing within RETURN_TOL_M of the logged clearance (the obstacle lies off the plane)."""
-    rot = _body_to_ned(float(log["roll"][-1]), float(log["pitch"][-1]), float(log["yaw"][-1]))
+    # FRD -> NED of the logged ZYX Euler angles
+    rot = Rotation.from_euler("ZYX", [log["yaw"][-1], log["pitch"][-1], log["roll"][-1]]).as_matrix()
     p_ned = np.array([log["pos_n"][-1], log["pos_e"][-1], log["pos_d"][-1]])
     sensor_ned = p_ned + rot @ np.asarray(mount_frd_m)
     scene = dataclasses.replace(world, ground=False)

@@ -114,7 +114,7 @@ def test_any_obstacle_reading_replaces_the_held_one() -> None:
     assert out[0] == pytest.approx(bound(4.0, 1.0), abs=2e-6)
     assert not av.report.held
     # ... and it is the one held from then on: missed 0.1 s later, 4 - 0.1 m stands in
-    out, av = fly(POLE, scan({0: 400}), [1.0, 0.0, 0.0], 100_000, sp=sp)
+    _, av = fly(POLE, scan({0: 400}), [1.0, 0.0, 0.0], 100_000, sp=sp)
     av.ingest(MISSED, 0.0, T0 + 200_000)
     av.thrust(T0 + 200_000, [1.0, 0.0, 0.0])
     out = av.apply(sp)
